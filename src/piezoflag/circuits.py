@@ -308,7 +308,7 @@ def sshi_optimum(gamma: float) -> tuple[float, float]:
         a, b = a / 1.5, b * 1.5
     else:  # pragma: no cover - unimodal in practice
         return x0, float(p_sshi(x0, g))
-    x_opt = brentq(_dp_sshi_dx, a, b, args=(g,), xtol=1e-15, rtol=4.5e-16, maxiter=200)
+    x_opt = brentq(_dp_sshi_dx, a, b, args=(g,), xtol=1e-15, rtol=1e-15, maxiter=200)
     return float(x_opt), float(p_sshi(x_opt, g))
 
 
@@ -384,7 +384,7 @@ class SineMotion:
         """End of the motion (infinite: the motion is periodic)."""
         return math.inf
 
-    def theta(self, t: ArrayLike) -> Any:
+    def theta_at(self, t: ArrayLike) -> Any:
         """θ(t) = θ₀ sin(ωt + φ)."""
         return self.theta0 * np.sin(self.omega * np.asarray(t) + self.phase)
 
@@ -392,13 +392,17 @@ class SineMotion:
         """dθ/dt = θ₀ ω cos(ωt + φ)."""
         return self.theta0 * self.omega * np.cos(self.omega * np.asarray(t) + self.phase)
 
-    def extrema(self, t_from: float) -> Iterator[tuple[float, float]]:
-        """Yield ``(t, theta)`` of the extrema of θ with t ≥ ``t_from``, in order."""
-        n = math.ceil((self.omega * t_from + self.phase - 0.5 * math.pi) / math.pi - 1e-12)
+    def extrema(self, t_from: float) -> Iterator[tuple[float, float, int]]:
+        """Yield ``(t, theta, kind)`` of the extrema of θ at t ≥ ``t_from``.
+
+        ``kind`` is +1 for a maximum and −1 for a minimum; in time order.
+        """
+        n = math.ceil((self.omega * t_from + self.phase - 0.5 * math.pi) / math.pi - 1e-9)
         while True:
             t = (0.5 * math.pi + n * math.pi - self.phase) / self.omega
             if t >= t_from:
-                yield t, self.theta0 * (1.0 if n % 2 == 0 else -1.0)
+                kind = 1 if n % 2 == 0 else -1
+                yield t, kind * self.theta0, kind
             n += 1
 
 
@@ -538,7 +542,7 @@ class SampledMotion:
         """Last sample time."""
         return float(self.t[-1])
 
-    def theta_of(self, t: ArrayLike) -> Any:
+    def theta_at(self, t: ArrayLike) -> Any:
         """Spline θ(t)."""
         return self._spline(t)
 
@@ -546,11 +550,15 @@ class SampledMotion:
         """Spline derivative dθ/dt."""
         return self._dspline(t)
 
-    def extrema(self, t_from: float) -> Iterator[tuple[float, float]]:
-        """Yield ``(t, theta)`` at the sign changes of the spline derivative."""
+    def extrema(self, t_from: float) -> Iterator[tuple[float, float, int]]:
+        """Yield ``(t, theta, kind)`` at the zeros of the spline derivative.
+
+        ``kind`` is +1 for a maximum, −1 for a minimum (sign of −θ'').
+        """
         roots = np.asarray(self._dspline.roots(extrapolate=False), dtype=float)
         roots = np.unique(roots[(roots >= t_from) & (roots > self.t[0]) & (roots < self.t[-1])])
         d2 = self._spline.derivative(2)
         for r in roots:
-            if d2(r) != 0.0:  # inflection points with zero slope are not extrema
-                yield float(r), float(self._spline(r))
+            c = float(d2(r))
+            if c != 0.0:  # inflection points with zero slope are not extrema
+                yield float(r), float(self._spline(r)), (1 if c < 0 else -1)
