@@ -1,14 +1,17 @@
 """Command-line interface: ``piezoflag <subcommand>``.
 
-Each subcommand lives in its own module of this package and exposes
-``register(subparsers) -> None``, which adds an ``argparse`` parser whose
-``func`` default runs the command and returns an exit code.
+Each subcommand lives in its own module ``*_cmd.py`` of this package and
+exposes ``register(subparsers) -> None``, which adds an ``argparse`` parser
+whose ``func`` default runs the command and returns an exit code, plus an
+integer ``ORDER`` (position in ``piezoflag --help``). Modules are discovered
+automatically, so adding a command touches no shared file.
 """
 
 from __future__ import annotations
 
 import argparse
 import importlib
+import pkgutil
 import sys
 from collections.abc import Sequence
 
@@ -16,13 +19,15 @@ from .._version import __version__
 
 __all__ = ["main"]
 
-# Subcommand modules, in the order they appear in ``piezoflag --help``.
-_COMMAND_MODULES: tuple[str, ...] = (
-    "run_cmd",
-    "stability_cmd",
-    "convert_cmd",
-    "circuit_cmd",
-)
+
+
+def _command_modules() -> list[object]:
+    mods = [
+        importlib.import_module(f"{__name__}.{m.name}")
+        for m in pkgutil.iter_modules(__path__)
+        if m.name.endswith("_cmd")
+    ]
+    return sorted(mods, key=lambda m: (getattr(m, "ORDER", 100), m.__name__))
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -34,9 +39,8 @@ def build_parser() -> argparse.ArgumentParser:
     )
     parser.add_argument("--version", action="version", version=f"piezoflag {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
-    for name in _COMMAND_MODULES:
-        module = importlib.import_module(f"{__name__}.{name}")
-        module.register(sub)
+    for module in _command_modules():
+        module.register(sub)  # type: ignore[attr-defined]
     return parser
 
 

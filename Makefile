@@ -1,0 +1,31 @@
+# piezoflag: the two setup commands of the README, plus helpers.
+# Every target installs what it needs into .venv on first use.
+PY ?= python3
+VENV := .venv
+BIN := $(VENV)/bin
+STAMP := $(VENV)/.installed
+
+.PHONY: demo test lint bench reproduce clean
+
+$(STAMP): pyproject.toml
+	$(PY) -m venv $(VENV)
+	$(BIN)/pip install --quiet --upgrade pip
+	$(BIN)/pip install --quiet -e ".[test,io,dev]"
+	touch $(STAMP)
+
+demo: $(STAMP)  ## main job: reproduce the paper's Fig. 2 (eta vs beta)
+	$(BIN)/piezoflag figure 2 --out figures_out
+
+test: $(STAMP)  ## lint, the whole test suite (slow tests included), doctests
+	$(BIN)/ruff check src tests benchmarks
+	$(BIN)/pytest -q tests
+	$(BIN)/pytest -q --doctest-modules src/piezoflag -p no:cacheprovider
+
+bench: $(STAMP)  ## benchmarks, on demand (never part of `make test`)
+	$(BIN)/python benchmarks/run_all.py
+
+reproduce: $(STAMP)  ## every figure + claims report
+	$(BIN)/piezoflag reproduce --out report
+
+clean:
+	rm -rf $(VENV) figures_out report .pytest_cache
