@@ -57,6 +57,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         # Bad input: one clear line, no traceback (house style).
         print(f"piezoflag {args.command}: error: {exc}", file=sys.stderr)
         return 2
+    except BrokenPipeError:  # output piped into `head` and the like
+        return 0
 
 
 if __name__ == "__main__":  # pragma: no cover

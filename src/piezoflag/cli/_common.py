@@ -1,0 +1,141 @@
+"""Helpers shared by the subcommands: case from flags, output formatting."""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import math
+from typing import Any
+
+from ..case import Case, load_case
+from ..params import (
+    ElectrodePair,
+    SSHICircuit,
+    SSHIRLCCircuit,
+    StandardCircuit,
+)
+
+__all__ = ["add_case_arguments", "case_from_args", "print_json", "print_table"]
+
+
+def add_case_arguments(p: argparse.ArgumentParser, *, circuit: bool = True) -> None:
+    """Flag and single-pair options; defaults are the paper's operating point."""
+    p.add_argument("case", nargs="?", help="TOML case file (flags below override it)")
+    g = p.add_argument_group("flag (default: the paper's operating point)")
+    g.add_argument("--u-star", type=float, help="reduced velocity U* (default 14.5)")
+    g.add_argument("--m-star", type=float, help="mass ratio M* (default 0.67)")
+    g.add_argument("--h-star", type=float, help="aspect ratio H* = H/L (default 0.3)")
+    g.add_argument("--cd", type=float, help="drag coefficient C_d (default 1.8)")
+    g.add_argument("--modes", type=int, help="number of modes N (default 10)")
+    g.add_argument("--linear", action="store_true", help="drop the O(y^3) terms")
+    e = p.add_argument_group("electrode pair and circuit (pair 0)")
+    e.add_argument("--electrode", help="S0,S1: electrode span (default 0,1)")
+    e.add_argument("--alpha", type=float, help="coupling alpha (default 0.065)")
+    e.add_argument("--beta", type=float, help="load tuning beta (default 0.9)")
+    if circuit:
+        e.add_argument("--circuit", choices=("standard", "sshi", "sshi-rlc"),
+                       help="output circuit (default standard)")
+        e.add_argument("--q-i", type=float, help="SSHI quality factor Q_i (default 1.9)")
+        e.add_argument("--inversion", type=float, help="SSHI inversion gamma (overrides Q_i)")
+        e.add_argument("--gamma-lc", type=float,
+                       help="Gamma of the resolved switch (sshi-rlc, default 180)")
+        e.add_argument("--trigger", choices=("theta", "voltage"), help="SSHI trigger")
+        e.add_argument("--switch-delay", type=float, help="SSHI detection delay")
+        e.add_argument("--lockout", type=float, help="SSHI lock-out time")
+
+
+def _parse_electrode(text: str) -> tuple[float, float]:
+    parts = text.split(",")
+    if len(parts) != 2:
+        raise ValueError(f"--electrode must be S0,S1 (got --electrode={text!r}).")
+    try:
+        a, b = float(parts[0]), float(parts[1])
+    except ValueError:
+        raise ValueError(
+            f"--electrode must be two numbers S0,S1 in [0, 1] (got {text!r})."
+        ) from None
+    return a, b
+
+
+def case_from_args(args: argparse.Namespace) -> Case:
+    """A :class:`Case` from the case file (if any) overridden by the flags."""
+    case = load_case(args.case) if getattr(args, "case", None) else Case()
+    flag = case.flag
+    fl: dict[str, Any] = {}
+    for opt, name in (("u_star", "u_star"), ("m_star", "m_star"),
+                      ("h_star", "h_star"), ("cd", "c_d"), ("modes", "n_modes")):
+        val = getattr(args, opt, None)
+        if val is not None:
+            fl[name] = val
+    if getattr(args, "linear", False):
+        fl["nonlinear"] = False
+    if fl:
+        flag = dataclasses.replace(flag, **fl)
+    pairs = list(case.pairs)
+    base = pairs[0] if pairs else ElectrodePair(circuit=StandardCircuit(alpha=0.065, beta=0.9))
+    c = base.circuit
+    kind = getattr(args, "circuit", None) or c.kind
+    ckw: dict[str, Any] = {"alpha": c.alpha, "beta": c.beta}
+    if kind != "standard" and isinstance(c, SSHICircuit | SSHIRLCCircuit):
+        ckw.update(q_i=c.q_i, trigger=c.trigger, switch_delay=c.switch_delay,
+                   lockout=c.lockout, hysteresis=c.hysteresis)
+        if isinstance(c, SSHIRLCCircuit) and kind == "sshi-rlc":
+            ckw.update(gamma=c.gamma)
+    if kind == "sshi" and isinstance(c, SSHICircuit):
+        ckw["inversion"] = c.inversion
+    for opt, name in (("alpha", "alpha"), ("beta", "beta"), ("q_i", "q_i"),
+                      ("trigger", "trigger"), ("switch_delay", "switch_delay"),
+                      ("lockout", "lockout")):
+        val = getattr(args, opt, None)
+        if val is not None:
+            if kind == "standard" and name not in ("alpha", "beta"):
+                raise ValueError(f"--{opt.replace('_', '-')} needs --circuit sshi or sshi-rlc.")
+            ckw[name] = val
+    if getattr(args, "inversion", None) is not None:
+        if kind != "sshi":
+            raise ValueError("--inversion needs --circuit sshi (the resolved switch uses Q_i).")
+        ckw["inversion"] = args.inversion
+    if getattr(args, "gamma_lc", None) is not None:
+        if kind != "sshi-rlc":
+            raise ValueError("--gamma-lc needs --circuit sshi-rlc.")
+        ckw["gamma"] = args.gamma_lc
+    cls = {"standard": StandardCircuit, "sshi": SSHICircuit, "sshi-rlc": SSHIRLCCircuit}[kind]
+    circuit = cls(**ckw)
+    s0, s1 = base.s_minus, base.s_plus
+    segs = base.segments
+    if getattr(args, "electrode", None):
+        s0, s1 = _parse_electrode(args.electrode)
+        segs = None
+    pairs = [ElectrodePair(s_minus=s0, s_plus=s1, circuit=circuit, segments=segs), *pairs[1:]]
+    return dataclasses.replace(case, flag=flag, pairs=tuple(pairs))
+
+
+def _clean(obj: Any) -> Any:
+    if isinstance(obj, float) and not math.isfinite(obj):
+        return None
+    if isinstance(obj, dict):
+        return {k: _clean(v) for k, v in obj.items()}
+    if isinstance(obj, list | tuple):
+        return [_clean(v) for v in obj]
+    return obj
+
+
+def print_json(obj: dict[str, Any]) -> None:
+    """One JSON object on stdout (NaN → null)."""
+    print(json.dumps(_clean(obj), indent=2, sort_keys=False))
+
+
+def print_table(rows: list[tuple[str, Any]], title: str = "") -> None:
+    """A readable two-column table."""
+    from rich.console import Console
+    from rich.table import Table
+
+    t = Table(title=title or None, show_header=False)
+    t.add_column("quantity", style="bold")
+    t.add_column("value")
+    for k, v in rows:
+        if isinstance(v, float):
+            v = f"{v:.6g}"
+        t.add_row(k, str(v))
+    Console().print(t)
