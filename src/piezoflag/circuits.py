@@ -136,7 +136,8 @@ def p_sshi(x: ArrayLike, gamma: float) -> FloatOrArray:
 
     Examples
     --------
-    >>> round(p_sshi(1.0, 0.437475), 9)
+    >>> g = float(np.exp(-np.pi / 3.8))  # Q_i = 1.9, gamma = 0.437475...
+    >>> round(p_sshi(1.0, g), 9)
     0.335256416
     >>> p_sshi(2.0, -1.0) == p_standard(2.0)
     True
@@ -144,7 +145,12 @@ def p_sshi(x: ArrayLike, gamma: float) -> FloatOrArray:
     x = _as_x(x)
     g = _as_gamma(gamma)
     e = np.exp(-np.pi / x)
-    extra = x**4 * (1 + g) ** 2 * (1 - e * e) / (2 * np.pi * (1 + x * x) ** 2 * (1 - g * e) ** 2)
+    extra = (
+        x**4
+        * (1 + g) ** 2
+        * (1 - e * e)
+        / (2 * np.pi * (1 + x * x) ** 2 * (1 - g * e) ** 2)
+    )
     return _ret(x / (2.0 * (1.0 + x * x)) + extra)
 
 
@@ -233,7 +239,9 @@ def sshi_power_ratio(x: ArrayLike, gamma: float) -> FloatOrArray:
     x = _as_x(x)
     g = _as_gamma(gamma)
     e = np.exp(-np.pi / x)
-    return _ret(1 + x**3 * (1 - e * e) * (1 + g) ** 2 / (np.pi * (1 - g * e) ** 2 * (1 + x * x)))
+    return _ret(
+        1 + x**3 * (1 - e * e) * (1 + g) ** 2 / (np.pi * (1 - g * e) ** 2 * (1 + x * x))
+    )
 
 
 def p_sshi_high_q(x: ArrayLike, q_i: float) -> FloatOrArray:
@@ -289,7 +297,7 @@ def sshi_optimum(gamma: float) -> tuple[float, float]:
 
     Examples
     --------
-    >>> x, p = sshi_optimum(0.437475)
+    >>> x, p = sshi_optimum(float(np.exp(-np.pi / 3.8)))  # Q_i = 1.9
     >>> round(x, 6), round(p, 8)
     (3.558334, 0.47927714)
     """
@@ -298,8 +306,12 @@ def sshi_optimum(gamma: float) -> tuple[float, float]:
         return 1.0, 0.25
     q = -math.pi / (2 * math.log(g)) if g > 0 else 0.5
     hi = max(20.0, 8.0 * q)
-    res = minimize_scalar(lambda s: -p_sshi(s, g), bounds=(1e-3, hi), method="bounded",
-                          options={"xatol": 1e-9})
+    res = minimize_scalar(
+        lambda s: -p_sshi(s, g),
+        bounds=(1e-3, hi),
+        method="bounded",
+        options={"xatol": 1e-9},
+    )
     x0 = float(res.x)
     a, b = x0 * (1 - 1e-3), x0 * (1 + 1e-3)
     for _ in range(40):
@@ -330,7 +342,7 @@ def sshi_max_power_ratio(gamma: float) -> float:
 
     Examples
     --------
-    >>> round(sshi_max_power_ratio(0.437475), 6)
+    >>> round(sshi_max_power_ratio(float(np.exp(-np.pi / 3.8))), 6)
     1.917109
     """
     return sshi_optimum(gamma)[1] / 0.25
@@ -390,14 +402,18 @@ class SineMotion:
 
     def theta_dot(self, t: ArrayLike) -> Any:
         """dθ/dt = θ₀ ω cos(ωt + φ)."""
-        return self.theta0 * self.omega * np.cos(self.omega * np.asarray(t) + self.phase)
+        return (
+            self.theta0 * self.omega * np.cos(self.omega * np.asarray(t) + self.phase)
+        )
 
     def extrema(self, t_from: float) -> Iterator[tuple[float, float, int]]:
         """Yield ``(t, theta, kind)`` of the extrema of θ at t ≥ ``t_from``.
 
         ``kind`` is +1 for a maximum and −1 for a minimum; in time order.
         """
-        n = math.ceil((self.omega * t_from + self.phase - 0.5 * math.pi) / math.pi - 1e-9)
+        n = math.ceil(
+            (self.omega * t_from + self.phase - 0.5 * math.pi) / math.pi - 1e-9
+        )
         while True:
             t = (0.5 * math.pi + n * math.pi - self.phase) / self.omega
             if t >= t_from:
@@ -430,7 +446,7 @@ class SampledMotion:
     --------
     >>> tt = np.linspace(0.0, 20.0, 801)
     >>> m = SampledMotion(t=tt, theta=0.1 * np.sin(tt))
-    >>> round(float(m.theta_dot(1.0)), 6) == round(0.1 * np.cos(1.0), 6)
+    >>> bool(abs(m.theta_dot(1.0) - 0.1 * np.cos(1.0)) < 1e-9)
     True
     """
 
@@ -508,7 +524,9 @@ class SampledMotion:
         """
         path = Path(path)
         with path.open(newline="") as fh:
-            rows = [r for r in csv.reader(fh) if r and not r[0].lstrip().startswith("#")]
+            rows = [
+                r for r in csv.reader(fh) if r and not r[0].lstrip().startswith("#")
+            ]
         if not rows:
             raise ValueError(f"{path}: empty CSV; expected header 't,theta'.")
         header = [h.strip().lower() for h in rows[0]]
@@ -556,7 +574,9 @@ class SampledMotion:
         ``kind`` is +1 for a maximum, −1 for a minimum (sign of −θ'').
         """
         roots = np.asarray(self._dspline.roots(extrapolate=False), dtype=float)
-        roots = np.unique(roots[(roots >= t_from) & (roots > self.t[0]) & (roots < self.t[-1])])
+        roots = np.unique(
+            roots[(roots >= t_from) & (roots > self.t[0]) & (roots < self.t[-1])]
+        )
         d2 = self._spline.derivative(2)
         for r in roots:
             c = float(d2(r))

@@ -34,6 +34,7 @@ Names: ``t`` time, ``v`` voltage, ``j`` inductor current (scaled),
 
 from __future__ import annotations
 
+import itertools
 import math
 from dataclasses import dataclass
 from typing import Any
@@ -158,9 +159,18 @@ class PrescribedResult:
         out: dict[str, Any] = {
             k: getattr(self, k)
             for k in (
-                "power", "power_in", "switch_loss", "energy_residual",
-                "switches_per_period", "n_switches_total", "averaging_time",
-                "n_periods_run", "converged", "method", "circuit_kind", "message",
+                "power",
+                "power_in",
+                "switch_loss",
+                "energy_residual",
+                "switches_per_period",
+                "n_switches_total",
+                "averaging_time",
+                "n_periods_run",
+                "converged",
+                "method",
+                "circuit_kind",
+                "message",
             )
         }
         if series:
@@ -234,8 +244,17 @@ def _bracket_roots(f: Any, grid: _F) -> list[tuple[float, float, float, float]]:
 class _Segment:
     """Solution on [t0, t_end] with energies (from t0) and a sampler."""
 
-    __slots__ = ("e_harv", "e_in", "e_loss", "j_end", "reason", "sample", "t0",
-                 "t_end", "v_end")
+    __slots__ = (
+        "e_harv",
+        "e_in",
+        "e_loss",
+        "j_end",
+        "reason",
+        "sample",
+        "t0",
+        "t_end",
+        "v_end",
+    )
 
     def __init__(self, **kw: Any) -> None:
         for k, val in kw.items():
@@ -245,8 +264,15 @@ class _Segment:
 class _Sim:
     """Shared constants of one run."""
 
-    def __init__(self, circuit: Any, motion: Motion, u_star: float, ell: float,
-                 rtol: float, atol: float) -> None:
+    def __init__(
+        self,
+        circuit: Any,
+        motion: Motion,
+        u_star: float,
+        ell: float,
+        rtol: float,
+        atol: float,
+    ) -> None:
         self.motion = motion
         self.beta = circuit.beta
         self.alpha = circuit.alpha
@@ -265,13 +291,16 @@ class _Sim:
         m = self.motion
         return m.theta0 * m.omega * np.exp(1j * (m.omega * t0 + m.phase))
 
-    def exact_open(self, t0: float, v0: float, t_lim: float,
-                   peak: tuple[int, float] | None) -> _Segment:
+    def exact_open(
+        self, t0: float, v0: float, t_lim: float, peak: tuple[int, float] | None
+    ) -> _Segment:
         m, b = self.motion, self.beta
         w = m.omega
         d = self._drive(t0)
         cf = -self.k * d / (1j * w + 1.0 / b)  # forced response at τ = 0
-        v = _ExpSum([cf / 2, np.conj(cf) / 2, v0 - cf.real], [1j * w, -1j * w, -1.0 / b])
+        v = _ExpSum(
+            [cf / 2, np.conj(cf) / 2, v0 - cf.real], [1j * w, -1j * w, -1.0 / b]
+        )
         thd = _ExpSum([d / 2, np.conj(d) / 2], [1j * w, -1j * w])
         h = t_lim - t0
         reason = "limit"
@@ -281,8 +310,9 @@ class _Sim:
                 h, reason = tau, "peak"
         return self._exact_segment(t0, h, reason, v, None, thd)
 
-    def _exact_peak(self, v: _ExpSum, h: float, t0: float,
-                    peak: tuple[int, float]) -> float | None:
+    def _exact_peak(
+        self, v: _ExpSum, h: float, t0: float, peak: tuple[int, float]
+    ) -> float | None:
         s_req, t_earliest = peak
         dv = v.deriv()
         if not math.isfinite(h):
@@ -291,8 +321,11 @@ class _Sim:
         n = int(min(max(64, math.ceil(h / dx)), 20000))
         grid = np.linspace(0.0, h, n + 1)
         for a, c, fa, fc in _bracket_roots(dv, grid):
-            r = c if fc == 0.0 else brentq(dv, a, c, xtol=1e-15 * max(1.0, c),
-                                           rtol=1e-15)
+            r = (
+                c
+                if fc == 0.0
+                else brentq(dv, a, c, xtol=1e-15 * max(1.0, c), rtol=1e-15)
+            )
             s = 1 if v(r) > 0 else -1
             is_max = fa > 0.0 > fc or (fc == 0.0 and fa > 0)
             if (is_max and s > 0) or (not is_max and s < 0):
@@ -310,7 +343,9 @@ class _Sim:
         c = np.linalg.solve(p, np.array([v0, j0]) - cf.real)
         zs = [1j * w, -1j * w, lam[0], lam[1]]
         v = _ExpSum([cf[0] / 2, np.conj(cf[0]) / 2, c[0] * p[0, 0], c[1] * p[0, 1]], zs)
-        jj = _ExpSum([cf[1] / 2, np.conj(cf[1]) / 2, c[0] * p[1, 0], c[1] * p[1, 1]], zs)
+        jj = _ExpSum(
+            [cf[1] / 2, np.conj(cf[1]) / 2, c[0] * p[1, 0], c[1] * p[1, 1]], zs
+        )
         thd = _ExpSum([d / 2, np.conj(d) / 2], [1j * w, -1j * w])
         # first return of j to zero
         wd = float(np.max(np.abs(lam.imag)))
@@ -322,8 +357,11 @@ class _Sim:
         ref = j0 if j0 != 0.0 else jj.deriv()(0.0)
         h, reason = h_lim, "limit"
         for a, cc, _fa, fc in _bracket_roots(lambda s: ref * jj(s), grid):
-            r = cc if fc == 0.0 else brentq(jj, a, cc, xtol=1e-15 * max(1.0, cc),
-                                            rtol=1e-15)
+            r = (
+                cc
+                if fc == 0.0
+                else brentq(jj, a, cc, xtol=1e-15 * max(1.0, cc), rtol=1e-15)
+            )
             h, reason = float(r), "opened"
             break
         else:
@@ -331,11 +369,22 @@ class _Sim:
                 h, reason = span, "forced"
         return self._exact_segment(t0, h, reason, v, jj, thd)
 
-    def _exact_segment(self, t0: float, h: float, reason: str, v: _ExpSum,
-                       jj: _ExpSum | None, thd: _ExpSum) -> _Segment:
+    def _exact_segment(
+        self,
+        t0: float,
+        h: float,
+        reason: str,
+        v: _ExpSum,
+        jj: _ExpSum | None,
+        thd: _ExpSum,
+    ) -> _Segment:
         e_h = self.ell / self.beta * v.int_prod(v, h)
         e_in = -(self.alpha / self.u_star) * thd.int_prod(v, h)
-        e_l = 0.0 if jj is None else self.ell * 2 * self.zeta / self.big_gamma * jj.int_prod(jj, h)
+        e_l = (
+            0.0
+            if jj is None
+            else self.ell * 2 * self.zeta / self.big_gamma * jj.int_prod(jj, h)
+        )
         j_end = 0.0 if jj is None else float(jj(h))
         if reason == "opened":
             j_end = 0.0
@@ -344,12 +393,22 @@ class _Sim:
             tau = np.asarray(tt) - t0
             return v(tau), (np.zeros_like(tau) if jj is None else jj(tau))
 
-        return _Segment(t0=t0, t_end=t0 + h, reason=reason, v_end=float(v(h)),
-                        j_end=j_end, e_harv=e_h, e_in=e_in, e_loss=e_l, sample=sample)
+        return _Segment(
+            t0=t0,
+            t_end=t0 + h,
+            reason=reason,
+            v_end=float(v(h)),
+            j_end=j_end,
+            e_harv=e_h,
+            e_in=e_in,
+            e_loss=e_l,
+            sample=sample,
+        )
 
     # -- ODE (any motion) ----------------------------------------------------
-    def ode_open(self, t0: float, v0: float, t_lim: float,
-                 peak: tuple[int, float] | None) -> _Segment:
+    def ode_open(
+        self, t0: float, v0: float, t_lim: float, peak: tuple[int, float] | None
+    ) -> _Segment:
         b, k, thd = self.beta, self.k, self.motion.theta_dot
         cin, ell = -self.alpha / self.u_star, self.ell
 
@@ -363,14 +422,23 @@ class _Sim:
         ev_max = lambda t, y: dv(t, y)  # noqa: E731
         ev_min = lambda t, y: dv(t, y)  # noqa: E731
         ev_max.direction, ev_min.direction = -1, 1  # type: ignore[attr-defined]
-        sol = solve_ivp(rhs, (t0, t_lim), [v0, 0.0, 0.0], method="DOP853",
-                        rtol=self.rtol, atol=self.atol, dense_output=True,
-                        events=[ev_max, ev_min] if peak is not None else None)
+        sol = solve_ivp(
+            rhs,
+            (t0, t_lim),
+            [v0, 0.0, 0.0],
+            method="DOP853",
+            rtol=self.rtol,
+            atol=self.atol,
+            dense_output=True,
+            events=[ev_max, ev_min] if peak is not None else None,
+        )
         t_end, reason = t_lim, "limit"
         if peak is not None:
             s_req, t_earliest = peak
-            cands = sorted([(te, 1) for te in sol.t_events[0]]
-                           + [(te, -1) for te in sol.t_events[1]])
+            cands = sorted(
+                [(te, 1) for te in sol.t_events[0]]
+                + [(te, -1) for te in sol.t_events[1]]
+            )
             for te, kind in cands:
                 s = 1 if sol.sol(te)[0] > 0 else -1
                 if s == kind and (s_req in (0, s)) and te >= t_earliest and te > t0:
@@ -382,26 +450,54 @@ class _Sim:
             vv = sol.sol(np.asarray(tt))[0]
             return vv, np.zeros_like(vv)
 
-        return _Segment(t0=t0, t_end=t_end, reason=reason, v_end=float(y[0]), j_end=0.0,
-                        e_harv=float(y[1]), e_in=float(y[2]), e_loss=0.0, sample=sample)
+        return _Segment(
+            t0=t0,
+            t_end=t_end,
+            reason=reason,
+            v_end=float(y[0]),
+            j_end=0.0,
+            e_harv=float(y[1]),
+            e_in=float(y[2]),
+            e_loss=0.0,
+            sample=sample,
+        )
 
     def ode_closed(self, t0: float, v0: float, j0: float, t_lim: float) -> _Segment:
-        b, k, thd, g, z = self.beta, self.k, self.motion.theta_dot, self.big_gamma, self.zeta
+        b, k, thd, g, z = (
+            self.beta,
+            self.k,
+            self.motion.theta_dot,
+            self.big_gamma,
+            self.zeta,
+        )
         cin, ell, cl = -self.alpha / self.u_star, self.ell, self.ell * 2 * z / g
 
         def rhs(t: float, y: _F) -> list[float]:
             td = float(thd(t))
-            return [-y[0] / b - k * td - y[1], g * g * y[0] - 2 * z * g * y[1],
-                    ell * y[0] ** 2 / b, cin * td * y[0], cl * y[1] ** 2]
+            return [
+                -y[0] / b - k * td - y[1],
+                g * g * y[0] - 2 * z * g * y[1],
+                ell * y[0] ** 2 / b,
+                cin * td * y[0],
+                cl * y[1] ** 2,
+            ]
 
         ref = j0 if j0 != 0.0 else g * g * v0
         ev = lambda t, y: y[1]  # noqa: E731
         ev.terminal, ev.direction = True, (-1 if ref > 0 else 1)  # type: ignore[attr-defined]
         wd = g * math.sqrt(max(1.0 - z * z, 1e-12))
         max_step = math.pi / wd / 16
-        sol = solve_ivp(rhs, (t0, t_lim), [v0, j0, 0.0, 0.0, 0.0], method="DOP853",
-                        rtol=self.rtol, atol=self.atol, dense_output=True, events=[ev],
-                        max_step=max_step)
+        sol = solve_ivp(
+            rhs,
+            (t0, t_lim),
+            [v0, j0, 0.0, 0.0, 0.0],
+            method="DOP853",
+            rtol=self.rtol,
+            atol=self.atol,
+            dense_output=True,
+            events=[ev],
+            max_step=max_step,
+        )
         reason = "opened" if sol.status == 1 else "limit"
         t_end = float(sol.t[-1])
         y = sol.y[:, -1]
@@ -410,10 +506,17 @@ class _Sim:
             yy = sol.sol(np.asarray(tt))
             return yy[0], yy[1]
 
-        return _Segment(t0=t0, t_end=t_end, reason=reason, v_end=float(y[0]),
-                        j_end=0.0 if reason == "opened" else float(y[1]),
-                        e_harv=float(y[2]), e_in=float(y[3]), e_loss=float(y[4]),
-                        sample=sample)
+        return _Segment(
+            t0=t0,
+            t_end=t_end,
+            reason=reason,
+            v_end=float(y[0]),
+            j_end=0.0 if reason == "opened" else float(y[1]),
+            e_harv=float(y[2]),
+            e_in=float(y[3]),
+            e_loss=float(y[4]),
+            sample=sample,
+        )
 
 
 # ---------------------------------------------------------------------------
@@ -421,8 +524,9 @@ class _Sim:
 # ---------------------------------------------------------------------------
 
 
-def _accepted_extrema(motion: Motion, t_from: float, lockout: float,
-                      hysteresis: float) -> Any:
+def _accepted_extrema(
+    motion: Motion, t_from: float, lockout: float, hysteresis: float
+) -> Any:
     """Extrema of θ filtered by strict alternation, lock-out and hysteresis.
 
     CIRCUITS.md §3.3 / MODEL.md §5.5(a): a max must follow a min; extrema
@@ -430,10 +534,14 @@ def _accepted_extrema(motion: Motion, t_from: float, lockout: float,
     than ``hysteresis`` × the last peak-to-peak swing, are ignored.
     """
     last_t, last_th, last_kind, swing = -math.inf, None, 0, None
+    lo = hi = float(motion.theta_at(t_from))
     for t, th, kind in motion.extrema(t_from):
+        lo, hi = min(lo, th), max(hi, th)
         if kind == last_kind or t - last_t < lockout:
             continue
-        if swing is not None and abs(th - last_th) < hysteresis * swing:
+        # before a full swing is known, compare with the range seen so far
+        ref = swing if swing is not None else hi - lo
+        if last_th is not None and abs(th - last_th) < hysteresis * ref:
             continue
         if last_th is not None:
             swing = abs(th - last_th)
@@ -441,16 +549,22 @@ def _accepted_extrema(motion: Motion, t_from: float, lockout: float,
         yield t, th, kind
 
 
-def _boundaries(motion: Motion, t0: float, delay: float) -> Any:
-    """Cycle boundaries: a quarter period after each maximum (+ delay)."""
+def _boundaries(
+    motion: Motion, t0: float, delay: float, lockout: float, hysteresis: float
+) -> Any:
+    """Cycle boundaries: a quarter period after each maximum (+ delay).
+
+    For a record, midway between each accepted maximum and the next accepted
+    minimum (same filter as the trigger, so ripple does not split cycles).
+    """
     if isinstance(motion, SineMotion):
         t_max = next(t for t, _, kind in motion.extrema(t0) if kind == 1)
         n = 0
         while True:
             yield t_max + delay + motion.period * (0.25 + n)
             n += 1
-    ext = list(_accepted_extrema(motion, t0, 0.0, 0.0))
-    for (ta, _, ka), (tb, _, _) in zip(ext, ext[1:], strict=False):
+    ext = list(_accepted_extrema(motion, t0, lockout, hysteresis))
+    for (ta, _, ka), (tb, _, _) in itertools.pairwise(ext):
         if ka == 1:
             yield 0.5 * (ta + tb) + delay
     yield math.inf
@@ -461,8 +575,9 @@ def _boundaries(motion: Motion, t0: float, delay: float) -> Any:
 # ---------------------------------------------------------------------------
 
 
-def power_scale(circuit: Any, motion: SineMotion, *, u_star: float = 1.0,
-                ell: float = 1.0) -> float:
+def power_scale(
+    circuit: Any, motion: SineMotion, *, u_star: float = 1.0, ell: float = 1.0
+) -> float:
     """Power scale α² θ₀² ω/(U*² ℓ) such that P = scale × p(x) (MODEL.md (6.2)).
 
     Examples
@@ -474,8 +589,9 @@ def power_scale(circuit: Any, motion: SineMotion, *, u_star: float = 1.0,
     return circuit.alpha**2 * motion.theta0**2 * motion.omega / (u_star**2 * ell)
 
 
-def closed_form_power(circuit: Any, motion: Motion, *, u_star: float = 1.0,
-                      ell: float = 1.0) -> float | None:
+def closed_form_power(
+    circuit: Any, motion: Motion, *, u_star: float = 1.0, ell: float = 1.0
+) -> float | None:
     """Exact harvested power where a closed form exists, else ``None``.
 
     Standard load (CIRCUITS.md §2.1) or ideal SSHI with the θ trigger and no
@@ -492,8 +608,11 @@ def closed_form_power(circuit: Any, motion: Motion, *, u_star: float = 1.0,
     x = circuit.beta * motion.omega
     if isinstance(circuit, StandardCircuit):
         p = p_standard(x)
-    elif (isinstance(circuit, SSHICircuit) and circuit.trigger == "theta"
-          and circuit.switch_delay == 0.0):
+    elif (
+        isinstance(circuit, SSHICircuit)
+        and circuit.trigger == "theta"
+        and circuit.switch_delay == 0.0
+    ):
         p = p_sshi(x, circuit.gamma_inv)
     else:
         return None
@@ -575,24 +694,36 @@ def simulate_prescribed(
         )
     if not isinstance(motion, SineMotion | SampledMotion):
         raise TypeError(
-            f"motion must be a SineMotion or SampledMotion (got motion={type(motion).__name__})."
+            "motion must be a SineMotion or SampledMotion "
+            f"(got motion={type(motion).__name__})."
         )
     u_star = check_range("u_star", u_star, low=0.0, high=1e4, low_open=True)
-    ell = check_range("ell", ell, low=0.0, high=1.0, low_open=True,
-                      hint="ell is the electrode length as a fraction of the flag.")
+    ell = check_range(
+        "ell",
+        ell,
+        low=0.0,
+        high=1.0,
+        low_open=True,
+        hint="ell is the electrode length as a fraction of the flag.",
+    )
     for name, val, lo in (("n_periods", n_periods, 2), ("n_samples", n_samples, 4)):
         if isinstance(val, bool) or not isinstance(val, int) or val < lo:
             raise ValueError(f"{name} must be an integer >= {lo} (got {name}={val!r}).")
     periodic = isinstance(motion, SineMotion)
     if method not in ("auto", "exact", "ode"):
-        raise ValueError(f"method must be 'auto', 'exact' or 'ode' (got method={method!r}).")
+        raise ValueError(
+            f"method must be 'auto', 'exact' or 'ode' (got method={method!r})."
+        )
     if method == "exact" and not periodic:
-        raise ValueError("method='exact' needs a SineMotion (got a SampledMotion); "
-                         "use method='ode'.")
+        raise ValueError(
+            "method='exact' needs a SineMotion (got a SampledMotion); use method='ode'."
+        )
     exact = periodic and method != "ode"
     n_avg = n_average if n_average is not None else (1 if periodic else 2)
     if isinstance(n_avg, bool) or not isinstance(n_avg, int) or n_avg < 1:
-        raise ValueError(f"n_average must be an integer >= 1 (got n_average={n_avg!r}).")
+        raise ValueError(
+            f"n_average must be an integer >= 1 (got n_average={n_avg!r})."
+        )
     tol = (1e-11 if periodic else 1e-6) if tol is None else tol
     check_range("tol", tol, low=0.0, high=1.0, low_open=True)
     check_range("v0", v0)
@@ -614,12 +745,23 @@ def simulate_prescribed(
     vscale = max(sim.k * theta_scale, 1e-300)
     v, j, mode = float(v0), 0.0, "open"
     e = np.zeros(3)  # cumulative harvested, input, loss
-    b_iter = _boundaries(motion, t, delay)
+    b_iter = _boundaries(
+        motion,
+        t,
+        delay,
+        getattr(circuit, "lockout", 0.0),
+        getattr(circuit, "hysteresis", 0.5),
+    )
     next_b = next(b_iter)
     sched = (
-        (te + delay for te, _, _ in _accepted_extrema(
-            motion, t, circuit.lockout, circuit.hysteresis))
-        if switching and trigger == "theta" else iter(())
+        (
+            te + delay
+            for te, _, _ in _accepted_extrema(
+                motion, t, circuit.lockout, circuit.hysteresis
+            )
+        )
+        if switching and trigger == "theta"
+        else iter(())
     )
     next_sw = next(sched, math.inf)
     pending = math.inf  # voltage trigger: detected peak + delay
@@ -653,7 +795,9 @@ def simulate_prescribed(
             t_sw = next_sw if trigger == "theta" else pending
             t_lim = min(t_sw, next_b, t_stop)
             want_peak = switching and trigger == "voltage" and pending == math.inf
-            seg = prop_open(t, v, t_lim, (-s_last, t_last_sw + lockout) if want_peak else None)
+            seg = prop_open(
+                t, v, t_lim, (-s_last, t_last_sw + lockout) if want_peak else None
+            )
         else:
             t_lim = min(next_b, t_stop)
             seg = prop_closed(t, v, j, t_lim)
@@ -688,7 +832,9 @@ def simulate_prescribed(
             next_b = next(b_iter)
             if len(snaps) >= 2:
                 p_c = (snaps[-1][1] - snaps[-2][1]) / (snaps[-1][0] - snaps[-2][0])
-                good = prev_p is not None and abs(p_c - prev_p) <= tol * max(abs(p_c), 1e-300)
+                good = prev_p is not None and abs(p_c - prev_p) <= tol * max(
+                    abs(p_c), 1e-300
+                )
                 good = good and abs(v - hist_v[-1]) <= tol * vscale if hist_v else False
                 n_good = n_good + 1 if good else 0
                 prev_p = p_c
@@ -696,7 +842,13 @@ def simulate_prescribed(
             if periodic and n_good >= max(2, n_avg):
                 converged = True
                 break
-            if periodic and accelerate and mode == "open" and len(hist_v) >= 3 and n_good == 0:
+            if (
+                periodic
+                and accelerate
+                and mode == "open"
+                and len(hist_v) >= 3
+                and n_good == 0
+            ):
                 d1, d2 = hist_v[-2] - hist_v[-3], hist_v[-1] - hist_v[-2]
                 if d2 - d1 != 0.0 and abs(d2) > tol * vscale:
                     v = hist_v[-1] - d2 * d2 / (d2 - d1)
@@ -715,23 +867,32 @@ def simulate_prescribed(
         )
     m = min(n_avg, len(snaps) - 1)
     a, z = snaps[-1 - m], snaps[-1]
-    dt = z[0] - a[0]
-    d_h, d_in, d_l, d_s = z[1] - a[1], z[2] - a[2], z[3] - a[3], z[4] - a[4]
+    dt = float(z[0] - a[0])
+    d_h, d_in, d_l, d_s = (float(z[i] - a[i]) for i in range(1, 5))
     resid = (d_in - d_h - d_l - d_s) / max(abs(d_in), 1e-300)
     if not periodic:
-        cyc = [(snaps[i + 1][1] - snaps[i][1]) / (snaps[i + 1][0] - snaps[i][0])
-               for i in range(len(snaps) - 1)]
-        converged = len(cyc) >= 2 and abs(cyc[-1] - cyc[-2]) <= tol * max(abs(cyc[-1]), 1e-300)
+        cyc = [
+            (snaps[i + 1][1] - snaps[i][1]) / (snaps[i + 1][0] - snaps[i][0])
+            for i in range(len(snaps) - 1)
+        ]
+        converged = len(cyc) >= 2 and abs(cyc[-1] - cyc[-2]) <= tol * max(
+            abs(cyc[-1]), 1e-300
+        )
     logs = np.array(sw_log, dtype=float).reshape(-1, 5)
     in_win = (logs[:, 0] >= a[0]) & (logs[:, 0] < z[0])
     wl = logs[in_win]
-    switches = SwitchLog(times=wl[:, 0], t_open=wl[:, 1], v_before=wl[:, 2],
-                         v_after=wl[:, 3], energy_lost=wl[:, 4])
+    switches = SwitchLog(
+        times=wl[:, 0],
+        t_open=wl[:, 1],
+        v_before=wl[:, 2],
+        v_after=wl[:, 3],
+        energy_lost=wl[:, 4],
+    )
     # time series over the window
-    segs = [s for c in cycles_segs[-1 - m: -1] for s in c]
+    segs = [s for c in cycles_segs[-1 - m : -1] for s in c]
     ts, vs, js = [], [], []
     for s in segs:
-        nn = max(2, int(math.ceil(n_samples * m * (s.t_end - s.t0) / dt)))
+        nn = max(33, math.ceil(n_samples * m * (s.t_end - s.t0) / dt))
         tt = np.linspace(s.t0, s.t_end, nn)
         vv, jj = s.sample(tt)
         ts.append(tt)
@@ -739,15 +900,31 @@ def simulate_prescribed(
         js.append(jj)
     t_arr = np.concatenate(ts) if ts else np.empty(0)
     theta_arr = np.asarray(motion.theta_at(t_arr), dtype=float)
-    msg = "periodic regime reached" if converged else (
-        f"not converged to tol={tol:g} after {n_cycles} cycles" if periodic
-        else f"record ended; last two cycles differ by more than tol={tol:g}")
+    msg = (
+        "periodic regime reached"
+        if converged
+        else (
+            f"not converged to tol={tol:g} after {n_cycles} cycles"
+            if periodic
+            else f"record ended; last two cycles differ by more than tol={tol:g}"
+        )
+    )
     return PrescribedResult(
-        power=d_h / dt, power_in=d_in / dt, switch_loss=d_l / dt, energy_residual=resid,
-        switches=switches, switches_per_period=len(switches) / m,
-        n_switches_total=len(sw_log), t=t_arr, theta=theta_arr,
+        power=d_h / dt,
+        power_in=d_in / dt,
+        switch_loss=d_l / dt,
+        energy_residual=resid,
+        switches=switches,
+        switches_per_period=len(switches) / m,
+        n_switches_total=len(sw_log),
+        t=t_arr,
+        theta=theta_arr,
         v=np.concatenate(vs) if vs else np.empty(0),
         j=(np.concatenate(js) if js else np.empty(0)) if sim.resolved else None,
-        averaging_time=dt, n_periods_run=n_cycles, converged=bool(converged),
-        method="exact" if exact else "ode", circuit_kind=kind, message=msg,
+        averaging_time=dt,
+        n_periods_run=n_cycles,
+        converged=bool(converged),
+        method="exact" if exact else "ode",
+        circuit_kind=kind,
+        message=msg,
     )
