@@ -42,6 +42,10 @@ class Status(enum.Enum):
         "nonlinear model's validity"
     )
     DECAYED = "the oscillation decayed: the flag is linearly stable at these parameters"
+    STATIONARY = (
+        "no periodic cycle (quasi-periodic or chaotic), but the cycle statistics are "
+        "stationary; metrics are averages over the last 2 x stationary_window cycles"
+    )
 
 
 _STATUS_FROM_CODE = {
@@ -50,6 +54,7 @@ _STATUS_FROM_CODE = {
     kernels.STATUS_BLEW_UP: Status.BLEW_UP,
     kernels.STATUS_SINGULAR: Status.SINGULAR,
     kernels.STATUS_DECAYED: Status.DECAYED,
+    kernels.STATUS_STATIONARY: Status.STATIONARY,
 }
 
 EVENT_JUMP, EVENT_CLOSE_END = 0, 2
@@ -78,6 +83,8 @@ class Solution:
         (0 ideal jump, 2 end of a resolved closure).
     status : Status
         Outcome.
+    period_multiplicity : int
+        m of a saturated period-m cycle (1 for a simple cycle, 0 if none).
     t_end : float
         Final time.
     x_end : ndarray, shape (n_state,)
@@ -93,6 +100,7 @@ class Solution:
     status: Status
     t_end: float
     x_end: FloatArray
+    period_multiplicity: int = 0
 
     @property
     def message(self) -> str:
@@ -131,7 +139,9 @@ class Solution:
 
 
 def _raise_or_return(sol: Solution, raise_on_failure: bool) -> Solution:
-    if raise_on_failure and sol.status not in (Status.SATURATED, Status.DECAYED):
+    if raise_on_failure and sol.status not in (
+        Status.SATURATED, Status.DECAYED, Status.STATIONARY
+    ):
         raise IntegrationError(sol.message)
     return sol
 
@@ -201,7 +211,7 @@ def simulate(
     cyc = np.zeros((n_steps // 8 + 16, 3 + n_acc + system.n_pairs))
     max_events = max(16, n_steps // 4) if system.n_pairs else 1
     ev = np.zeros((max_events, 6))
-    status, nr, nc, ne, t_end, x_end = kernels.integrate(
+    status, nr, nc, ne, t_end, x_end, period_m = kernels.integrate(
         x0,
         0.0,
         opts.dt,
@@ -229,6 +239,8 @@ def simulate(
         cyc,
         ev,
         max_events,
+        opts.stationary_tol,
+        opts.stationary_window,
     )
     sol = Solution(
         system=system,
@@ -240,5 +252,6 @@ def simulate(
         status=_STATUS_FROM_CODE[int(status)],
         t_end=float(t_end),
         x_end=np.asarray(x_end).copy(),
+        period_multiplicity=int(period_m),
     )
     return _raise_or_return(sol, raise_on_failure)

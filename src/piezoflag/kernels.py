@@ -27,6 +27,50 @@ STATUS_SATURATED = 1
 STATUS_BLEW_UP = 2
 STATUS_SINGULAR = 3
 STATUS_DECAYED = 4
+STATUS_STATIONARY = 5  # no periodic cycle, but stationary statistics
+
+#: Longest cycle multiplicity (period-m cycles) the saturation test looks for.
+MAX_PERIOD = 4
+
+
+@njit(cache=True)
+def _cycle_stats(cyc, k, npair):  # pragma: no cover - compiled
+    """A and P_e of the cycle ending at up-crossing k (k ≥ 1)."""
+    T = cyc[k, 0] - cyc[k - 1, 0]
+    A = cyc[k, 1] - cyc[k, 2]
+    pe = 0.0
+    for p in range(npair):
+        pe += (cyc[k, 5 + p] - cyc[k - 1, 5 + p]) / T
+    return A, pe
+
+
+@njit(cache=True)
+def _cycles_match(cyc, k, m, npair, tol):  # pragma: no cover - compiled
+    """Cycle k equals cycle k − m in A and P_e to relative ``tol``."""
+    A1, p1 = _cycle_stats(cyc, k, npair)
+    A0, p0 = _cycle_stats(cyc, k - m, npair)
+    okA = abs(A1 - A0) <= tol * abs(A1)
+    okP = abs(p1 - p0) <= tol * abs(p1) or (p1 == 0.0 and p0 == 0.0)
+    return okA and okP
+
+
+@njit(cache=True)
+def _windows_match(cyc, k, W, npair, tol):  # pragma: no cover - compiled
+    """Mean A and P_e over cycles (k−W, k] and (k−2W, k−W] agree to ``tol``."""
+    a1 = 0.0
+    a0 = 0.0
+    p1 = 0.0
+    p0 = 0.0
+    for i in range(W):
+        A, pe = _cycle_stats(cyc, k - i, npair)
+        a1 += A
+        p1 += pe
+        A, pe = _cycle_stats(cyc, k - W - i, npair)
+        a0 += A
+        p0 += pe
+    okA = abs(a1 - a0) <= tol * abs(a1)
+    okP = abs(p1 - p0) <= tol * abs(p1) or (p1 == 0.0 and p0 == 0.0)
+    return okA and okP
 
 # Columns of the pair table (see FlagSystem.pair_table).
 _KIND, _KC, _BETA, _GAMINV, _GAM, _ZETA, _TRIG, _DELAY, _LOCK, _HYST, _SUB, _ELL = range(12)
@@ -313,6 +357,52 @@ def deriv(
     return True
 
 
+def make_work(n_modes: int, n_quad: int, n_pairs: int, n_ends: int) -> np.ndarray:
+    """Scratch array for :func:`deriv`, shape (10 + 4N + max(P, 1), ·).
+
+    Rows: 9 node fields, Y (N rows), V (N rows), 𝕄 and 𝕄_fluid (N rows each,
+    first N columns), one row of vectors (F, F_fluid, F_drag, rhs, electrode
+    end values) and D (P rows).
+    """
+    rows = 9 + 4 * n_modes + 1 + max(n_pairs, 1)
+    cols = max(n_quad, 4 * n_modes + 3 * max(n_ends, 1))
+    return np.zeros((rows, cols))
+
+
+def eval_rhs(system, x, closed=None):  # noqa: ANN001, ANN201 - thin test helper
+    """dX/dt from the compiled :func:`deriv`, for tests and benchmarks.
+
+    Parameters
+    ----------
+    system : FlagSystem
+        The system (duck-typed: only its basis, scalars and pair table are read).
+    x : ndarray, shape (n_state,)
+        State.
+    closed : array_like of bool, shape (P,), optional
+        Closed resolved switches.
+
+    Returns
+    -------
+    dx : ndarray, shape (n_state,)
+    aux : ndarray, shape (3 max(P, 1),)
+        g_p, ġ_p, Δθ_p per pair.
+    """
+    b = system.basis
+    npair = system.n_pairs
+    cl = np.zeros(max(npair, 1), dtype=np.bool_)
+    if closed is not None and npair:
+        cl[:npair] = np.asarray(closed, dtype=np.bool_)
+    work = make_work(system.n_modes, b.w.size, npair, b.end_slopes.shape[0])
+    dx = np.zeros(system.n_state)
+    aux = np.zeros(3 * max(npair, 1))
+    ok = deriv(np.asarray(x, dtype=np.float64), cl, dx, aux, system.scalars(), b.phi,
+               b.dphi, b.ddphi, b.w, b.Phi, b.B, b.C, b.lam4, b.end_slopes,
+               b.end_coef, system.pair_table(), work)
+    if not ok:
+        raise np.linalg.LinAlgError("singular mass matrix in the compiled RHS")
+    return dx, aux
+
+
 @njit(cache=True)
 def _hermite(h, f0, d0, f1, d1, tau):  # pragma: no cover - compiled
     """Cubic Hermite interpolant on [0, h] and its derivative at ``tau``."""
@@ -383,7 +473,7 @@ def _rk4(x, k1, h, closed, out, k2, k3, k4, xt, aux, sc, phi, dphi, ddphi, w, Ph
 def integrate(
     x0, t0, dt, t_max, t_min, stride, sat_tol, sat_cycles, blowup,
     sc, phi, dphi, ddphi, w, Phi, B, C, lam4, es, ec, pp, tip,
-    rec, rec_t, cyc, ev, max_events,
+    rec, rec_t, cyc, ev, max_events, stat_tol=1e-3, stat_window=0,
 ):  # pragma: no cover - compiled
     """Integrate from ``x0`` until saturation, blow-up, decay or ``t_max``.
 
@@ -403,14 +493,17 @@ def integrate(
     Returns
     -------
     tuple
-        (status, n_rec, n_cyc, n_ev, t_end, x_end).
+        (status, n_rec, n_cyc, n_ev, t_end, x_end, period_m): ``period_m`` is
+        the multiplicity m of a saturated period-m cycle (0 if none).
     """
     n = x0.size
     nm = phi.shape[0]
     npair = pp.shape[0]
     base = 2 * nm + 2 * npair
     n_acc = n - base
-    work = np.zeros((9 + 4 * nm + 1 + max(npair, 1), max(phi.shape[1], 4 * nm + 3 * max(es.shape[0], 1))))
+    work = np.zeros(
+        (9 + 4 * nm + 1 + max(npair, 1), max(phi.shape[1], 4 * nm + 3 * max(es.shape[0], 1)))
+    )
     x = x0.copy()
     xn = np.empty(n)
     k1 = np.empty(n)
@@ -440,7 +533,7 @@ def integrate(
 
     t = t0
     if not deriv(x, closed, k1, aux, sc, phi, dphi, ddphi, w, Phi, B, C, lam4, es, ec, pp, work):
-        return STATUS_SINGULAR, 0, 0, 0, t, x
+        return STATUS_SINGULAR, 0, 0, 0, t, x, 0
     grid_next = t0 + dt
     n_steps = 0
     n_rec = 0
@@ -449,7 +542,9 @@ def integrate(
     n_rec = 1
     n_cyc = 0
     n_ev = 0
-    conv = 0
+    conv_m = np.zeros(MAX_PERIOD + 1, dtype=np.int64)
+    period_m = 0
+    stationary = False
     ymax = -1e300
     ymin = 1e300
     status = STATUS_TMAX
@@ -643,28 +738,27 @@ def integrate(
                         cyc[n_cyc, 3 + a] = val
                     for p in range(npair):
                         cyc[n_cyc, 3 + n_acc + p] = nsw[p]
-                    # saturation: cycle-to-cycle change of A and P_e
+                    # saturation: cycle k repeats cycle k − m (m = 1 … MAX_PERIOD:
+                    # period-m cycles occur at strong SSHI coupling), in A and P_e
                     if n_cyc >= 2:
-                        T1 = cyc[n_cyc, 0] - cyc[n_cyc - 1, 0]
-                        T0 = cyc[n_cyc - 1, 0] - cyc[n_cyc - 2, 0]
                         A1 = cyc[n_cyc, 1] - cyc[n_cyc, 2]
                         A0 = cyc[n_cyc - 1, 1] - cyc[n_cyc - 1, 2]
-                        pe1 = 0.0
-                        pe0 = 0.0
-                        for p in range(npair):
-                            ia = 3 + 2 + p
-                            pe1 += (cyc[n_cyc, ia] - cyc[n_cyc - 1, ia]) / T1
-                            pe0 += (cyc[n_cyc - 1, ia] - cyc[n_cyc - 2, ia]) / T0
-                        okA = abs(A1 - A0) <= sat_tol * abs(A1)
-                        okP = abs(pe1 - pe0) <= sat_tol * abs(pe1) or (pe1 == 0.0 and pe0 == 0.0)
-                        if okA and okP:
-                            conv += 1
-                        else:
-                            conv = 0
+                        for m in range(1, MAX_PERIOD + 1):
+                            if n_cyc >= m + 1:
+                                if _cycles_match(cyc, n_cyc, m, npair, sat_tol):
+                                    conv_m[m] += 1
+                                else:
+                                    conv_m[m] = 0
+                                if conv_m[m] >= sat_cycles * m and period_m == 0:
+                                    period_m = m
                         if a_first < 0.0:
                             a_first = A1
                         elif A1 < 1e-4 * a_first and A1 < A0:
                             status = STATUS_DECAYED
+                        # statistically stationary (quasi-periodic or chaotic)
+                        if period_m == 0 and stat_window > 0 and n_cyc >= 2 * stat_window + 1:
+                            if _windows_match(cyc, n_cyc, stat_window, npair, stat_tol):
+                                stationary = True
                     n_cyc += 1
                 ymax = -1e300
                 ymin = 1e300
@@ -693,12 +787,12 @@ def integrate(
                 n_rec += 1
         if status == STATUS_DECAYED:
             break
-        if conv >= sat_cycles and t >= t_min:
+        if (period_m > 0 or stationary) and t >= t_min:
             any_closed = False
             for p in range(npair):
                 if closed[p] or sched[p] < np.inf:
                     any_closed = True
             if not any_closed:
-                status = STATUS_SATURATED
+                status = STATUS_SATURATED if period_m > 0 else STATUS_STATIONARY
                 break
-    return status, n_rec, n_cyc, n_ev, t, x
+    return status, n_rec, n_cyc, n_ev, t, x, period_m

@@ -110,10 +110,13 @@ class LimitCycle:
         γ per pair (NaN for standard loads).
     tip_slope_max, tip_angle_max : float
         max |y'(1)| and max |θ(1)| over the averaged cycles.
-    saturated, valid, blew_up, fluttering : bool
-        Flags: converged cycle; inside the cubic model's range
+    saturated, periodic, valid, blew_up, fluttering : bool
+        Flags: converged cycle (periodic, or statistically stationary when
+        ``periodic`` is False); inside the cubic model's range
         (:data:`VALID_MAX_TIP_SLOPE`, :data:`VALID_MAX_AMPLITUDE`); blow-up;
         self-sustained oscillation (False if the perturbation decayed).
+    period_multiplicity : int
+        m of a period-m cycle (1: simple cycle; 0: not periodic).
     status : Status
         Raw outcome of the integration.
     """
@@ -133,6 +136,8 @@ class LimitCycle:
     tip_slope_max: float
     tip_angle_max: float
     saturated: bool
+    periodic: bool
+    period_multiplicity: int
     valid: bool
     blew_up: bool
     fluttering: bool
@@ -185,6 +190,8 @@ class LimitCycle:
             "tip_slope_max": num(self.tip_slope_max),
             "tip_angle_max": num(self.tip_angle_max),
             "saturated": self.saturated,
+            "periodic": self.periodic,
+            "period_multiplicity": self.period_multiplicity,
             "valid": self.valid,
             "blew_up": self.blew_up,
             "fluttering": self.fluttering,
@@ -251,6 +258,13 @@ def analyse(
         for p in sysm.pairs
     )
     nan = math.nan
+    # average over whole super-periods of a period-m cycle, or over the two
+    # stationarity windows of a non-periodic regime
+    m = sol.period_multiplicity
+    if sol.status is Status.STATIONARY:
+        K = 2 * sol.options.stationary_window
+    elif m > 1:
+        K = m * -(-K // m)
     # cycle 0 is incomplete (it starts at t = 0): need K + 1 up-crossings after it
     K = min(K, max(len(cyc) - 2, 0))
     if blew or K < 1:
@@ -261,6 +275,7 @@ def analyse(
             switch_loss=nan, power_fluid=nan, power_drag=nan, balance_residual=nan,
             power_per_pair=z, switch_loss_per_pair=z, switches_per_period=z,
             inversion=inv, tip_slope_max=nan, tip_angle_max=nan, saturated=False,
+            periodic=False, period_multiplicity=0,
             valid=decayed, blew_up=blew, fluttering=False, status=sol.status,
             n_cycles=len(cyc), t_end=sol.t_end, amplitude_definition=amplitude,
             solution=sol,
@@ -278,7 +293,7 @@ def analyse(
     counts = (last[3 + n_acc :] - first[3 + n_acc :]) / K
     pe = float(sum(p_pair))
     ps = float(sum(sw_pair))
-    eta = pe / (0.5 * sysm.flag.m_star * A) if A > 0 else nan
+    eta = pe / (0.5 * sysm.flag.m_star * A) if A > 0 and sysm.flag.m_star > 0 else nan
     resid = (p_fluid - pe - ps) / p_fluid if p_fluid != 0 else nan
     # validity on the recorded samples of the averaged window
     win = sol.t >= first[0]
@@ -293,7 +308,9 @@ def analyse(
         power_per_pair=p_pair, switch_loss_per_pair=sw_pair,
         switches_per_period=tuple(float(c) for c in counts), inversion=inv,
         tip_slope_max=slope, tip_angle_max=float(np.max(np.abs(th))),
-        saturated=sol.status is Status.SATURATED, valid=valid, blew_up=False,
+        saturated=sol.status in (Status.SATURATED, Status.STATIONARY), valid=valid,
+        blew_up=False, periodic=sol.status is Status.SATURATED,
+        period_multiplicity=sol.period_multiplicity,
         fluttering=True, status=sol.status, n_cycles=len(cyc), t_end=sol.t_end,
         amplitude_definition=amplitude, solution=sol,
     )

@@ -22,6 +22,8 @@ from .errors import check_finite, check_range
 
 __all__ = [
     "CIRCUIT_KINDS",
+    "alpha_lineic",
+    "alpha_per_patch",
     "Circuit",
     "ElectrodePair",
     "FlagParams",
@@ -79,7 +81,7 @@ class FlagParams:
         Bending stiffness enters the equations as 1/U*².
     m_star
         Fluid/solid mass ratio M* = ρHL/μ (MODEL.md Decisions, convention A).
-        Range (0, 100].
+        Range [0, 100]; 0 is a flag in vacuum (no fluid load, no efficiency).
     h_star
         Aspect ratio H* = H/L. Slender-body theory assumes H* ≲ 1; range
         (0, 2]. The seed's flag has H* = 0.3.
@@ -132,7 +134,6 @@ class FlagParams:
             self.m_star,
             low=0.0,
             high=100.0,
-            low_open=True,
             hint="M* = rho H L / mu is the fluid/solid mass ratio.",
         )
         check_range(
@@ -245,6 +246,13 @@ class FlagParams:
 
 def inversion_from_q_i(q_i: float) -> float:
     """Inversion coefficient γ = exp(−π/(2 Q_i)) ([SSHI16] eq. for V(t_s⁺)).
+
+    The paper states this law explicitly, V(t_s⁺) = −V(t_s⁻) e^{−π/(2Q_i)};
+    MODEL.md (1.7) gives the exact series-RLC decay exp(−π/√(4Q²−1)) with the
+    paper's form only as an approximation. The paper wins (MODEL.md preamble):
+    γ = exp(−π/(2Q_i)) exactly, and the resolved switch uses the series loss
+    that reproduces it (ζ = 1/√(1+4Q_i²)). Tested in
+    ``tests/validation/test_paper_decisions.py``.
 
     Examples
     --------
@@ -551,6 +559,35 @@ class ElectrodePair:
         return float(sum(s1 - s0 for s0, s1, _ in self.parts))
 
 
+def alpha_per_patch(alpha: float, ell: float) -> float:
+    """Per-patch coupling α_p = χ√(L/(B C_p)) = α/√ℓ_p from the lineic α.
+
+    MODEL.md §9.4: with the per-patch convention the voltage is also rescaled,
+    v_per_patch = √ℓ_p v_lineic; trajectories are then identical (T18).
+
+    Examples
+    --------
+    >>> round(alpha_per_patch(0.5, 0.25), 12)
+    1.0
+    """
+    a = check_range("alpha", alpha, low=0.0)
+    ell_ = check_range("ell", ell, low=0.0, high=1.0, low_open=True)
+    return a / math.sqrt(ell_)
+
+
+def alpha_lineic(alpha_p: float, ell: float) -> float:
+    """Inverse of :func:`alpha_per_patch`: α = α_p √ℓ_p.
+
+    Examples
+    --------
+    >>> round(alpha_lineic(alpha_per_patch(0.3, 0.4), 0.4), 12)
+    0.3
+    """
+    a = check_range("alpha_p", alpha_p, low=0.0)
+    ell_ = check_range("ell", ell, low=0.0, high=1.0, low_open=True)
+    return a * math.sqrt(ell_)
+
+
 # ---------------------------------------------------------------------------
 # Solver options
 # ---------------------------------------------------------------------------
@@ -573,7 +610,14 @@ class SolverOptions:
         Relative cycle-to-cycle change of A and P_e below which the cycle is
         saturated (default 1e-5).
     saturation_cycles
-        Number of consecutive converged cycles required (default 4).
+        Number of consecutive converged cycles required (default 4). A
+        period-m cycle (m ≤ 4, seen at strong SSHI coupling) saturates when
+        cycle k matches cycle k − m for ``saturation_cycles``·m cycles.
+    stationary_tol, stationary_window
+        A run with no periodic cycle is declared statistically stationary when
+        the mean A and P_e over the last ``stationary_window`` cycles and the
+        window before agree to ``stationary_tol`` (defaults 2e-3 and 30; a
+        window of 0 disables the test).
     average_cycles
         Number of final whole cycles over which metrics are averaged.
     perturbation
@@ -599,6 +643,8 @@ class SolverOptions:
     t_min: float = 40.0
     saturation_tol: float = 1e-5
     saturation_cycles: int = 4
+    stationary_tol: float = 2e-3
+    stationary_window: int = 30
     average_cycles: int = 4
     perturbation: float = 1e-3
     record_stride: int = 1
@@ -615,6 +661,9 @@ class SolverOptions:
                     low_open=True)
         _check_int("saturation_cycles", self.saturation_cycles, 1, 1000)
         _check_int("average_cycles", self.average_cycles, 1, 1000)
+        check_range("stationary_tol", self.stationary_tol, low=0.0, high=1.0,
+                    low_open=True)
+        _check_int("stationary_window", self.stationary_window, 0, 10000)
         check_range("perturbation", self.perturbation, low=0.0, high=1.0,
                     low_open=True)
         _check_int("record_stride", self.record_stride, 1, 10**6)
