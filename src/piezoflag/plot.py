@@ -1,0 +1,327 @@
+"""Matplotlib rendering of the figure datasets of :mod:`piezoflag.figures`.
+
+matplotlib is imported lazily, inside the functions, with the non-interactive
+Agg backend; no core module imports this one. Every scan plot draws valid
+points as filled markers joined by lines, and marks the others explicitly:
+hollow grey markers for runs outside the cubic model's validity (or blown up),
+hollow coloured markers for runs that reached ``t_max`` before saturating.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+__all__ = [
+    "plot_fig1d",
+    "plot_fig2",
+    "plot_fig3",
+    "plot_fig4",
+    "plot_fig5",
+    "render",
+]
+
+_COLORS = {"standard": "k", "sshi": "tab:blue", "sshi_rlc": "tab:red"}
+_LABELS = {
+    "standard": "standard",
+    "sshi": "SSHI (ideal inversion)",
+    "sshi_rlc": r"SSHI ($\Gamma=180$ resolved switch)",
+}
+
+
+def _plt() -> Any:
+    import matplotlib
+
+    matplotlib.use("Agg", force=True)
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _footer(fig: Any, ds: Any) -> None:
+    res = json.loads(ds.attrs.get("resolution", "{}"))
+    fig.text(
+        0.005,
+        0.005,
+        f"piezoflag {ds.attrs.get('piezoflag_version', '?')}, "
+        f"{res.get('name', '?')} resolution, N = {res.get('n_modes', '?')}",
+        fontsize=6,
+        color="0.4",
+    )
+
+
+def _scan(
+    ax: Any,
+    x: np.ndarray,
+    y: np.ndarray,
+    valid: np.ndarray,
+    sat: np.ndarray,
+    color: str,
+    label: str,
+    marker: str = "o",
+    ls: str = "-",
+) -> None:
+    """Valid points filled and joined; invalid hollow grey; unsaturated hollow."""
+    ok = valid > 0.5
+    good = ok & (sat > 0.5)
+    yy = np.where(ok, y, np.nan)
+    ax.plot(x, yy, ls=ls, color=color, lw=1.2)
+    ax.plot(x[good], y[good], marker, color=color, ms=4, label=label, ls="none")
+    uns = ok & ~(sat > 0.5)
+    if np.any(uns):
+        ax.plot(
+            x[uns],
+            y[uns],
+            marker,
+            mfc="none",
+            color=color,
+            ms=6,
+            ls="none",
+            label=f"{label}: not saturated at t_max",
+        )
+    bad = ~ok & np.isfinite(y)
+    if np.any(bad):
+        ax.plot(
+            x[bad],
+            y[bad],
+            marker,
+            mfc="none",
+            color="0.6",
+            ms=6,
+            ls="none",
+            label="outside cubic-model validity / blow-up",
+        )
+
+
+def plot_fig1d(ds: Any) -> Any:
+    """Fig. 1(d): v(t) (left axis) and θ(L, t) (right axis), both circuits."""
+    plt = _plt()
+    fig, axes = plt.subplots(2, 1, figsize=(6.5, 5.0), sharex=True)
+    for ax, c in zip(axes, ds.circuit.values, strict=True):
+        d = ds.sel(circuit=c)
+        ax.plot(d.t, d.v, color=_COLORS[str(c)], label="v")
+        ax.set_ylabel("voltage v")
+        ax2 = ax.twinx()
+        ax2.plot(d.t, d.theta, color="tab:green", ls="--", label=r"$\theta(L)$")
+        ax2.set_ylabel(r"$\theta(L)$ [rad]", color="tab:green")
+        flag = "" if d.valid > 0.5 else "  [outside model validity]"
+        ax.set_title(f"{_LABELS.get(str(c), str(c))}, open circuit{flag}", fontsize=9)
+    axes[-1].set_xlabel(r"$t - t_0$ (units $L/U_\infty$)")
+    fig.suptitle(r"(d) open circuit $\beta=10^4$, $\alpha=0.065$", fontsize=10)
+    fig.tight_layout()
+    _footer(fig, ds)
+    return fig
+
+
+def plot_fig2(ds: Any) -> Any:
+    """Fig. 2: η(β), optimum of each curve, weak-coupling closed forms."""
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(6.5, 4.5))
+    for c in ds.circuit.values:
+        d = ds.sel(circuit=c)
+        col, lab = _COLORS[str(c)], _LABELS[str(c)]
+        _scan(
+            ax,
+            ds.beta.values,
+            d.efficiency.values,
+            d.valid.values,
+            d.saturated.values,
+            col,
+            lab,
+        )
+        ax.plot(ds.beta_fine, d.weak_efficiency, ":", color=col, lw=0.9)
+        if d.opt_valid > 0.5:
+            ax.plot(
+                d.opt_beta, d.opt_efficiency, "*", color=col, ms=12, mec="k", mew=0.5
+            )
+            ax.annotate(
+                f"β={float(d.opt_beta):.2f}\nη={float(d.opt_efficiency):.2e}",
+                (float(d.opt_beta), float(d.opt_efficiency)),
+                fontsize=7,
+                xytext=(4, 4),
+                textcoords="offset points",
+                color=col,
+            )
+    ax.plot([], [], "k:", lw=0.9, label="weak-coupling closed form (MODEL (6.2)/(6.3))")
+    ax.plot([], [], "*", color="0.3", ms=10, label="optimum (refined)")
+    ax.set_xscale("log")
+    ax.set_xlabel(r"$\beta$")
+    ax.set_ylabel(r"efficiency $\eta$")
+    ax.set_title(
+        r"$\alpha=0.065$, $Q_i=1.9$, $U^*=14.5$, $M^*=0.67$, $H^*=0.3$", fontsize=9
+    )
+    ax.legend(fontsize=7, loc="upper left")
+    fig.tight_layout()
+    _footer(fig, ds)
+    return fig
+
+
+def plot_fig3(ds: Any) -> Any:
+    """Fig. 3: phase portraits (left) and θ–v cycles (right), α = 0.05 / 0.5."""
+    plt = _plt()
+    fig, axes = plt.subplots(2, 2, figsize=(8.5, 7.0))
+    alphas = sorted(set(float(a) for a in ds.alpha.values))
+    for row, a in enumerate(alphas):
+        for r in ds.run.values:
+            d = ds.sel(run=r)
+            if float(d.alpha) != a:
+                continue
+            kind = str(d.kind.values)
+            ok = d.valid > 0.5
+            col = _COLORS[kind] if ok else "0.6"
+            ls = "-" if kind == "standard" else "--"
+            lab = f"{_LABELS[kind]}, β={float(d.beta):g}" + (
+                "" if ok else " [outside validity]"
+            )
+            axes[row, 0].plot(d.theta, d.theta_dot, ls, color=col, lw=1, label=lab)
+            axes[row, 1].plot(
+                d.theta,
+                d.v,
+                ls,
+                color=col,
+                lw=1,
+                label=f"{lab}\nE/cycle={float(d.energy_harvested):.3g}, "
+                f"W_piezo={float(d.piezo_work):.3g}",
+            )
+        axes[row, 0].set_ylabel(r"$\dot\theta(L)$")
+        axes[row, 1].set_ylabel(r"$v$")
+        axes[row, 0].set_title(f"({'ac'[row]}) α = {a:g}", fontsize=9)
+        axes[row, 1].set_title(f"({'bd'[row]}) α = {a:g}", fontsize=9)
+        for ax in axes[row]:
+            ax.set_xlabel(r"$\theta(L)$")
+            ax.legend(fontsize=6, loc="upper left")
+    fig.suptitle(
+        r"$Q_i=1.9$, $\Gamma=180$. E/cycle = $P_eT$ (harvested); "
+        r"W_piezo = $-(\alpha/U^*)\oint v\,d\theta$ (harvested + switch loss)",
+        fontsize=8,
+    )
+    fig.tight_layout()
+    _footer(fig, ds)
+    return fig
+
+
+def plot_fig4(ds: Any) -> Any:
+    """Fig. 4: (a) η at optimal β vs α; (b) relative SSHI gain vs α."""
+    plt = _plt()
+    fig, (ax, bx) = plt.subplots(1, 2, figsize=(10, 4.2))
+    a = ds.alpha.values
+    for c in ds.circuit.values:
+        for e, col in (("full", "k"), ("optimal", "0.55")):
+            d = ds.sel(circuit=c, electrode=e)
+            ls = "-" if str(c) == "standard" else "--"
+            _scan(
+                ax,
+                a,
+                d.efficiency.values,
+                d.valid.values,
+                d.saturated.values,
+                col,
+                f"{'standard' if str(c) == 'standard' else 'SSHI'}, {e} electrode",
+                marker="o" if str(c) == "standard" else "s",
+                ls=ls,
+            )
+    ax.set_xlabel(r"$\alpha$")
+    ax.set_ylabel(r"$\eta$ at optimal $\beta$")
+    ax.set_yscale("log")
+    ax.legend(fontsize=7)
+    ax.set_title("(a)", fontsize=9)
+    for e, col in (("full", "k"), ("optimal", "0.55")):
+        g = ds.sshi_gain.sel(electrode=e).values
+        ok = (ds.valid.sel(electrode=e).values > 0.5).all(axis=1)
+        _scan(bx, a, 100 * g, ok.astype(float), np.ones_like(g), col, f"{e} electrode")
+    bx.set_xlabel(r"$\alpha$")
+    bx.set_ylabel(r"$(\eta_{SSHI}-\eta_{std})/\eta_{std}$ [%]")
+    bx.legend(fontsize=7)
+    bx.set_title(r"(b) $Q_i=1.9$, $\Gamma=180$", fontsize=9)
+    fig.tight_layout()
+    _footer(fig, ds)
+    return fig
+
+
+def plot_fig5(ds: Any) -> Any:
+    """Fig. 5: SSHI η(β) per Q_i; η_max and β_opt vs Q_i."""
+    plt = _plt()
+    fig, (ax, bx) = plt.subplots(1, 2, figsize=(10, 4.2))
+    cmap = plt.get_cmap("viridis")
+    nq = ds.q_i.size
+    for i, q in enumerate(ds.q_i.values):
+        d = ds.sel(q_i=q)
+        col = cmap(i / max(nq - 1, 1))
+        _scan(
+            ax,
+            ds.beta.values,
+            d.efficiency.values,
+            d.valid.values,
+            d.saturated.values,
+            col,
+            f"$Q_i$={float(q):g}",
+        )
+        if d.opt_valid > 0.5:
+            ax.plot(
+                d.opt_beta, d.opt_efficiency, "*", color=col, ms=11, mec="k", mew=0.5
+            )
+    ax.set_xscale("log")
+    ax.set_xlabel(r"$\beta$")
+    ax.set_ylabel(r"$\eta$ (SSHI)")
+    ax.legend(fontsize=7)
+    ax.set_title(r"(a) $\alpha=0.25$, $\Gamma=180$", fontsize=9)
+    q = ds.q_i.values
+    bx.plot(q, ds.opt_efficiency, "o-", color="k", label=r"$\eta_{max}$")
+    bx.set_xlabel(r"$Q_i$")
+    bx.set_ylabel(r"$\eta_{max}$")
+    b2 = bx.twinx()
+    b2.plot(q, ds.opt_beta, "s--", color="tab:red", label=r"$\beta_{opt}$")
+    b2.plot(
+        q,
+        ds.weak_beta_opt,
+        ":",
+        color="tab:red",
+        label=r"weak coupling $x_{opt}/\omega$",
+    )
+    b2.set_ylabel(r"$\beta_{opt}$", color="tab:red")
+    bx.legend(loc="upper left", fontsize=7)
+    b2.legend(loc="lower right", fontsize=7)
+    bx.set_title("(b)", fontsize=9)
+    fig.tight_layout()
+    _footer(fig, ds)
+    return fig
+
+
+_PLOTTERS: dict[str, Callable[[Any], Any]] = {
+    "1d": plot_fig1d,
+    "2": plot_fig2,
+    "3": plot_fig3,
+    "4": plot_fig4,
+    "5": plot_fig5,
+}
+
+
+def render(
+    name: str, ds: Any, stem: str | Path, formats: Sequence[str] = ("png", "pdf")
+) -> list[Path]:
+    """Draw figure ``name`` from its dataset and save ``stem.<fmt>`` files.
+
+    Returns
+    -------
+    list of Path
+        The files written.
+    """
+    if name not in _PLOTTERS:
+        raise ValueError(
+            f"unknown figure {name!r}; choose one of {', '.join(_PLOTTERS)}."
+        )
+    plt = _plt()
+    fig = _PLOTTERS[name](ds)
+    paths = []
+    for fmt in formats:
+        p = Path(f"{stem}.{fmt}")
+        # no creation date in PDFs: identical inputs give identical files
+        meta = {"CreationDate": None} if fmt == "pdf" else None
+        fig.savefig(p, dpi=150, metadata=meta)
+        paths.append(p)
+    plt.close(fig)
+    return paths
