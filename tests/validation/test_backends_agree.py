@@ -1,0 +1,96 @@
+"""The compiled RK4 kernel and the SciPy DOP853 path agree on limit cycles.
+
+Both integrate the same equations (MODEL.md §5.3, §5.5) with the same
+switching rules (CIRCUITS.md §3); they differ only by the integration error.
+With RK4 at dt = 0.005 (global error ~ dt⁴ ≈ 1e-9) and DOP853 at rtol 1e-10,
+A, f and P_e of the saturated cycle must agree to 1e-6 relative (the brief's
+tolerance; observed ~1e-8). Saturation is declared by both on the same cycle,
+so the averaging windows coincide.
+"""
+
+from __future__ import annotations
+
+import pytest
+
+from piezoflag.limit_cycle import limit_cycle
+from piezoflag.params import (
+    ElectrodePair,
+    FlagParams,
+    SolverOptions,
+    SSHICircuit,
+    SSHIRLCCircuit,
+    StandardCircuit,
+)
+
+TOL = 1e-6
+FLAG = FlagParams(u_star=14.5, m_star=0.67, h_star=0.3, n_modes=4)
+
+
+def _circuits() -> dict[str, tuple[ElectrodePair, ...]]:
+    return {
+        "standard": (ElectrodePair(circuit=StandardCircuit(alpha=0.065, beta=0.9)),),
+        "sshi": (ElectrodePair(circuit=SSHICircuit(alpha=0.065, beta=3.0, q_i=1.9)),),
+    }
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["standard", "sshi"])
+def test_saturated_cycle_agrees(name: str) -> None:
+    """Paper operating point, N = 4, α = 0.065 (seed Fig. 2 settings)."""
+    pairs = _circuits()[name]
+    a = limit_cycle(FLAG, pairs, SolverOptions(dt=0.005))
+    b = limit_cycle(FLAG, pairs, SolverOptions(dt=0.005, backend="scipy", rtol=1e-10))
+    assert a.saturated and b.saturated
+    assert a.n_cycles == b.n_cycles
+    for key in ("amplitude", "frequency", "power", "power_fluid"):
+        va, vb = getattr(a, key), getattr(b, key)
+        assert abs(va - vb) <= TOL * abs(vb), (key, va, vb)
+    assert a.switches_per_period == b.switches_per_period
+
+
+@pytest.mark.parametrize(
+    "pairs",
+    [
+        (ElectrodePair(circuit=SSHIRLCCircuit(alpha=0.3, beta=3.0, gamma=180.0)),),
+        (
+            ElectrodePair(
+                circuit=SSHICircuit(
+                    alpha=0.3,
+                    beta=3.0,
+                    trigger="voltage",
+                    switch_delay=0.05,
+                    lockout=0.5,
+                )
+            ),
+        ),
+        (
+            ElectrodePair(
+                s_minus=0.0, s_plus=0.5, circuit=SSHICircuit(alpha=0.3, beta=2.0)
+            ),
+            ElectrodePair(
+                s_minus=0.5,
+                s_plus=1.0,
+                circuit=SSHIRLCCircuit(alpha=0.3, beta=2.0, switch_delay=0.02),
+            ),
+        ),
+    ],
+    ids=["rlc", "voltage-delay-lockout", "two-pairs"],
+)
+def test_transient_agrees(pairs: tuple[ElectrodePair, ...]) -> None:
+    """Fixed window t ∈ [0, 40] (growing oscillation, many switches): same switch
+    log and the same cycle metrics over the last cycles, to 1e-6 relative."""
+    kw = {
+        "dt": 0.005,
+        "t_max": 40.0,
+        "t_min": 40.0,
+        "saturation_tol": 1e-12,
+        "average_cycles": 2,
+    }
+    a = limit_cycle(FLAG, pairs, SolverOptions(**kw))
+    b = limit_cycle(FLAG, pairs, SolverOptions(backend="scipy", rtol=1e-10, **kw))
+    ea, eb = a.solution.events, b.solution.events
+    assert ea.shape == eb.shape
+    assert abs(ea[:, 0] - eb[:, 0]).max() < 1e-6
+    for key in ("amplitude", "frequency", "power", "switch_loss"):
+        va, vb = getattr(a, key), getattr(b, key)
+        assert abs(va - vb) <= TOL * abs(vb), (key, va, vb)
