@@ -18,6 +18,8 @@ import math
 from dataclasses import dataclass, field
 from typing import Any, Literal
 
+import numpy as np
+
 from .errors import check_finite, check_range
 
 __all__ = [
@@ -40,6 +42,8 @@ Trigger = Literal["theta", "voltage"]
 
 
 def _check_int(name: str, value: Any, low: int, high: int) -> int:
+    if isinstance(value, np.integer):
+        value = int(value)
     if isinstance(value, bool) or not isinstance(value, int):
         raise TypeError(
             f"{name} must be an integer (got {name}={value!r} of type "
