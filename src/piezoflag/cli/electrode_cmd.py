@@ -1,0 +1,127 @@
+"""``piezoflag optimize-electrode``: best electrode span and load for a circuit.
+
+Prints the weak-coupling prediction of MODEL.md §6.4 (one uncoupled run) and
+the optimum of the full coupled model found by
+:func:`piezoflag.electrode.optimize_electrode` (coarse grid, then Nelder–Mead
+on (s⁻, s⁺, ln β), or on the split points and loads of contiguous pairs).
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+from pathlib import Path
+from typing import Any
+
+__all__ = ["ORDER", "register", "run"]
+
+ORDER = 65
+
+
+def register(subparsers: Any) -> None:
+    """Add the ``optimize-electrode`` subcommand."""
+    p = subparsers.add_parser(
+        "optimize-electrode",
+        help="optimal electrode span [s-, s+] and load beta (predictor + full model)",
+        description="Find the electrode pair [s-, s+] (or the split points of several "
+        "contiguous pairs) and the load beta maximising the efficiency at the paper's "
+        "operating point (U* = 14.5, M* = 0.67, H* = 0.3, C_d = 1.8).",
+    )
+    p.add_argument(
+        "--circuit", choices=("standard", "sshi", "sshi-rlc"), default="standard"
+    )
+    p.add_argument("--alpha", type=float, required=True, help="coupling alpha")
+    p.add_argument("--q-i", type=float, default=1.9, help="inversion quality factor")
+    p.add_argument("--gamma-lc", type=float, default=180.0, help="Gamma (sshi-rlc)")
+    p.add_argument(
+        "--pairs",
+        type=int,
+        default=1,
+        help="1: one pair anywhere; k >= 2: k contiguous pairs tiling [0, 1]",
+    )
+    p.add_argument(
+        "--grid",
+        choices=("full", "predictor", "none"),
+        default="full",
+        help="coarse global grid evaluated with the full model, ranked by the "
+        "weak-coupling predictor, or skipped",
+    )
+    p.add_argument("--grid-step", type=float, default=0.1)
+    p.add_argument("--maxfev", type=int, default=60, help="Nelder-Mead evaluations")
+    p.add_argument(
+        "--predict-only",
+        action="store_true",
+        help="only the weak-coupling predictor (one uncoupled run)",
+    )
+    p.add_argument("--n-modes", type=int, default=10)
+    p.add_argument("--u-star", type=float, default=14.5)
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.add_argument(
+        "--out", default=None, help="also write the JSON result to this file"
+    )
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run the command; return the exit code."""
+    from ..case import PAPER_FLAG
+    from ..electrode import optimize_electrode, predict_electrode
+    from ..limit_cycle import CONVENTIONS
+    from ..params import SSHICircuit, SSHIRLCCircuit, StandardCircuit
+
+    flag = dataclasses.replace(PAPER_FLAG, n_modes=args.n_modes, u_star=args.u_star)
+    if args.circuit == "standard":
+        circuit: Any = StandardCircuit(alpha=args.alpha, beta=1.0)
+    elif args.circuit == "sshi":
+        circuit = SSHICircuit(alpha=args.alpha, beta=1.0, q_i=args.q_i)
+    else:
+        circuit = SSHIRLCCircuit(
+            alpha=args.alpha, beta=1.0, q_i=args.q_i, gamma=args.gamma_lc
+        )
+    pred = predict_electrode(flag, circuit, n_pairs=args.pairs)
+    out: dict[str, Any] = {
+        "prediction": pred.to_dict(),
+        "conventions": CONVENTIONS,
+        "arguments": {k: v for k, v in vars(args).items() if k != "func"},
+    }
+    opt = None
+    if not args.predict_only:
+        opt = optimize_electrode(
+            flag,
+            circuit,
+            n_pairs=args.pairs,
+            grid=args.grid,
+            grid_step=args.grid_step,
+            maxfev=args.maxfev,
+            prediction=pred,
+        )
+        out["optimum"] = opt.to_dict()
+    if args.out:
+        Path(args.out).write_text(
+            json.dumps(out, indent=2, default=float), encoding="utf-8"
+        )
+    if args.json:
+        print(json.dumps(out, indent=2, default=float))
+        return 0
+    if pred.splits:
+        geo = "splits " + ", ".join(f"{s:.3f}" for s in pred.splits)
+    else:
+        geo = f"[{pred.s_minus:.3f}, {pred.s_plus:.3f}]"
+    print(
+        f"weak-coupling predictor: {geo}, beta = {pred.beta:.3f}, "
+        f"eta = {pred.efficiency:.4e} (full electrode {pred.efficiency_full:.4e}, "
+        f"gain {pred.gain:.3f})"
+    )
+    if opt is not None:
+        spans = ", ".join(
+            f"[{p.s_minus:.3f}, {p.s_plus:.3f}] beta = {p.circuit.beta:.3f}"
+            for p in opt.pairs
+        )
+        lc = opt.result
+        print(
+            f"full-model optimum:      {spans}, eta = {opt.efficiency:.4e}, "
+            f"A = {lc.amplitude:.4f}, f = {lc.frequency:.4f} "
+            f"({opt.n_evaluations} evaluations; {lc.message})"
+        )
+    return 0

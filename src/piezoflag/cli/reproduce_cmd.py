@@ -1,0 +1,71 @@
+"""``piezoflag reproduce``: every figure of the seed paper and a claims report.
+
+Writes the figures (PNG, PDF, netCDF) and ``report.md``, ``report.html`` and
+``claims.json`` into ``--out`` (:func:`piezoflag.report.reproduce`).
+"""
+
+from __future__ import annotations
+
+import argparse
+from typing import Any
+
+__all__ = ["ORDER", "register", "run"]
+
+ORDER = 70
+
+
+def register(subparsers: Any) -> None:
+    """Add the ``reproduce`` subcommand."""
+    p = subparsers.add_parser(
+        "reproduce",
+        help="all figures of the seed paper plus a claims report (report.md/.html)",
+        description="Run every figure of Pineirua et al. (2016), evaluate the paper's "
+        "claims C1-C10 against the measured numbers, and write report.md, report.html "
+        "and claims.json next to the figures.",
+    )
+    p.add_argument("--out", required=True, help="output directory")
+    p.add_argument("--quick", action="store_true", help="coarse CI preset")
+    p.add_argument("--jobs", type=int, default=None, help="worker processes")
+    p.add_argument(
+        "--reuse",
+        action="store_true",
+        help="reuse fig*.nc files of the same resolution and version",
+    )
+    p.add_argument(
+        "--only",
+        nargs="+",
+        metavar="NAME",
+        default=None,
+        help="subset of figures (claims of the others are 'not evaluated')",
+    )
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run the command; return the exit code."""
+    from ..figures import FIGURES
+    from ..report import reproduce
+
+    if args.jobs is not None and args.jobs < 1:
+        raise ValueError(f"--jobs must be >= 1 (got --jobs={args.jobs}).")
+    if args.only:
+        bad = [n for n in args.only if n not in FIGURES]
+        if bad:
+            raise ValueError(
+                f"unknown figure(s) {bad}; choose from {', '.join(FIGURES)}."
+            )
+    r = reproduce(
+        args.out,
+        quick=args.quick,
+        jobs=args.jobs,
+        reuse=args.reuse,
+        figures=tuple(args.only) if args.only else None,
+    )
+    width = max(len(c.id) for c in r["claims"])
+    for c in r["claims"]:
+        print(f"{c.id:<{width}}  {c.verdict:<18}  {c.measured_text()[:110]}")
+    for p in r["paths"]:
+        print(p)
+    secs = ", ".join(f"{k}: {v:.0f} s" for k, v in r["seconds"].items())
+    print(f"times: {secs}")
+    return 0
