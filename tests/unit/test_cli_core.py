@@ -94,3 +94,21 @@ def test_malformed_case_file(capsys, tmp_path) -> None:
     f.write_text("[flag]\nu_star = 'fast'\n")
     assert main(["run", str(f)]) == 2
     assert "u_star must be a real number" in capsys.readouterr().err
+
+
+def test_run_device_gives_si_results(capsys) -> None:
+    """`run --device` maps Table 2 to groups and answers in mW, Hz, Ω, H."""
+    rc, d = _json(capsys, ["run", "--device", "examples/table2_device.toml",
+                           "--circuit", "sshi-rlc", "--modes", "6", "--json"])
+    assert rc == 0
+    si, p = d["si"], d["parameters"]
+    assert p["u_star"] == pytest.approx(14.595, abs=1e-3)
+    assert p["pairs"][0]["gamma"] == pytest.approx(146.2, abs=0.1)
+    assert si["resistance_ohm"] == pytest.approx(1e6, rel=1e-12)
+    assert si["inductance_h"] == pytest.approx(0.05, rel=1e-12)
+    # P = μU∞³ P̃ (MODEL.md §2.3), f = (U∞/L) f̃
+    assert si["power_mw"] == pytest.approx(d["power"] * 7e-3 * 12.7**3 * 1e3, rel=1e-12)
+    assert si["frequency_hz"] == pytest.approx(d["frequency"] * 127.0, rel=1e-12)
+    assert si["voltage_peak_v"] > 0
+    rc = main(["run", "--device", "examples/table2_device.toml", "--beta", "2"])
+    assert rc == 2

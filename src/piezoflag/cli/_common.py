@@ -129,13 +129,14 @@ def print_json(obj: dict[str, Any]) -> None:
 def print_table(rows: list[tuple[str, Any]], title: str = "") -> None:
     """A readable two-column table."""
     from rich.console import Console
+    from rich.markup import escape
     from rich.table import Table
 
-    t = Table(title=title or None, show_header=False)
+    t = Table(title=escape(title) if title else None, show_header=False)
     t.add_column("quantity", style="bold")
     t.add_column("value")
     for k, v in rows:
         if isinstance(v, float):
             v = f"{v:.6g}"
-        t.add_row(k, str(v))
+        t.add_row(escape(k), escape(str(v)))
     Console().print(t)

@@ -23,13 +23,31 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     add_case_arguments(p)
     p.add_argument("--dt", type=float, help="time step (default 0.01)")
     p.add_argument("--t-max", type=float, help="longest simulated time (default 1500)")
+    p.add_argument("--device", help="SI device TOML ([device] table, as for `convert`): "
+                   "the flag and pair 0 come from it and results are also given in SI")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
     """Execute ``piezoflag run``."""
-    case = case_from_args(args)
+    device = None
+    if args.device:
+        from ..units import to_si
+        from .convert_cmd import load_device
+
+        device = load_device(args.device)
+        if args.case or any(getattr(args, k) is not None for k in
+                            ("u_star", "m_star", "h_star", "cd", "alpha", "beta")):
+            raise ValueError("--device sets the flag and the load; do not combine it "
+                             "with a case file or --u-star/--m-star/--h-star/--cd/"
+                             "--alpha/--beta.")
+        flag = device.flag_params(n_modes=args.modes or 10)
+        case = case_from_args(args)
+        pair = device.pair(args.circuit or "standard")
+        case = dataclasses.replace(case, flag=flag, pairs=(pair,))
+    else:
+        case = case_from_args(args)
     solver = case.solver
     if args.dt is not None:
         solver = dataclasses.replace(solver, dt=args.dt)
@@ -38,6 +56,11 @@ def run(args: argparse.Namespace) -> int:
                                      t_min=min(solver.t_min, args.t_max))
     lc = limit_cycle(case.flag, case.pairs, solver)
     d = lc.to_dict()
+    si = None
+    if device is not None:
+        si = to_si(lc, device)
+        d["si"] = si
+        d["device"] = device.to_dict()["si"]
     if args.json:
         print_json(d)
     else:
@@ -53,5 +76,16 @@ def run(args: argparse.Namespace) -> int:
             ("energy balance residual", lc.balance_residual),
             ("max tip slope", lc.tip_slope_max),
         ]
+        if si is not None:
+            rows += [
+                ("harvested power [mW]", si["power_mw"]),
+                ("switch loss [W]", si["switch_loss_w"]),
+                ("frequency [Hz]", si["frequency_hz"]),
+                ("amplitude [m]", si["amplitude_m"]),
+                ("peak voltage [V]", si.get("voltage_peak_v", float("nan"))),
+                ("load resistance [ohm]", si.get("resistance_ohm", float("nan"))),
+            ]
+            if "inductance_h" in si:
+                rows.append(("switch inductance [H]", si["inductance_h"]))
         print_table(rows, title=f"piezoflag run — {lc.message}")
     return 0 if lc.saturated or not lc.fluttering else 1
