@@ -1,0 +1,278 @@
+"""``piezoflag sweep | export | optimize``: sweeps at scale (docs/sweeps.md).
+
+* ``sweep CASE.toml``: run the case's ``[sweep]`` table into a Zarr store
+  (default ``<case stem>.zarr`` in the current directory); rerunning resumes.
+* ``export STORE --netcdf F --csv F``: write a store as netCDF and/or CSV.
+* ``optimize CASE --over beta [--bounds A B]``: maximise η over one parameter.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+__all__ = ["ORDER", "register", "run_export", "run_optimize", "run_sweep"]
+
+ORDER = 40
+
+
+def _add_backend(p: argparse.ArgumentParser) -> None:
+    g = p.add_argument_group("execution (default: a process pool on every local core)")
+    m = g.add_mutually_exclusive_group()
+    m.add_argument(
+        "--scheduler",
+        metavar="ADDRESS",
+        help="run on an existing Dask scheduler, e.g. tcp://HOST:8786",
+    )
+    m.add_argument(
+        "--dask-local",
+        type=int,
+        metavar="N",
+        help="start a Dask LocalCluster with N workers",
+    )
+    m.add_argument(
+        "--workers",
+        type=int,
+        metavar="N",
+        help="local process-pool size (1: in this process)",
+    )
+    g.add_argument("--quiet", action="store_true", help="no progress bar")
+
+
+def register(subparsers: Any) -> None:
+    """Add the ``sweep``, ``export`` and ``optimize`` subcommands."""
+    p = subparsers.add_parser(
+        "sweep",
+        help="run a case's [sweep] table into a resumable Zarr store",
+        description="Run the limit cycles of a [sweep] table (docs/sweeps.md) and "
+        "store them point by point; running the same command again computes only "
+        "the missing points.",
+    )
+    p.add_argument("case", help="TOML case file with a [sweep] table")
+    p.add_argument(
+        "--store",
+        metavar="PATH",
+        help="Zarr store (default: <case stem>.zarr in the current directory)",
+    )
+    p.add_argument(
+        "--overwrite",
+        action="store_true",
+        help="replace a store made with other settings",
+    )
+    _add_backend(p)
+    p.set_defaults(func=run_sweep)
+
+    e = subparsers.add_parser(
+        "export",
+        help="write a sweep store as netCDF and/or CSV",
+        description="Export a sweep store (finished or not) to netCDF (all "
+        "variables and metadata) and/or CSV (one row per point, per-pair "
+        "metrics as <name>_<pair> columns, metadata as leading # lines).",
+    )
+    e.add_argument("store", help="sweep store directory")
+    e.add_argument("--netcdf", metavar="FILE", help="netCDF output file")
+    e.add_argument("--csv", metavar="FILE", help="CSV output file")
+    e.set_defaults(func=run_export)
+
+    o = subparsers.add_parser(
+        "optimize",
+        help="maximise the efficiency over one parameter (e.g. beta_opt)",
+        description="Coarse seed sweep, then bounded scalar optimisation of the "
+        "efficiency over one parameter of the case (its [sweep] table is ignored).",
+    )
+    o.add_argument("case", help="TOML case file")
+    o.add_argument(
+        "--over",
+        default="beta",
+        help="parameter to optimise (beta, alpha, q_i, s_plus, u_star, ...)",
+    )
+    o.add_argument(
+        "--bounds",
+        type=float,
+        nargs=2,
+        metavar=("LO", "HI"),
+        help="search interval (default 0.05 50 for beta; required otherwise)",
+    )
+    o.add_argument(
+        "--seed-points",
+        type=int,
+        default=9,
+        help="points of the coarse seed sweep (default 9)",
+    )
+    o.add_argument(
+        "--scale",
+        choices=("auto", "log", "linear"),
+        default="auto",
+        help="search on log x or x (auto: log for wide positive bounds)",
+    )
+    o.add_argument(
+        "--xtol",
+        type=float,
+        default=1e-3,
+        help="tolerance of the search variable (default 1e-3)",
+    )
+    o.add_argument(
+        "--store", metavar="PATH", help="Zarr store caching seed and optimum"
+    )
+    o.add_argument(
+        "--overwrite",
+        action="store_true",
+        help="replace a store made with other settings",
+    )
+    o.add_argument("--json", action="store_true", help="print one JSON object")
+    _add_backend(o)
+    o.set_defaults(func=run_optimize)
+
+
+def _rows(rows: list[tuple[str, str]]) -> None:
+    width = max(len(k) for k, _ in rows)
+    for k, v in rows:
+        print(f"{k:<{width}}  {v}")
+
+
+def run_sweep(args: argparse.Namespace) -> int:
+    """Run ``piezoflag sweep``; return the exit code."""
+    from ..case import load_case
+    from ..sweep import default_store_path, sweep
+
+    case = load_case(args.case)
+    if not case.sweep:
+        raise ValueError(
+            f"{args.case}: no [sweep] table; add one, e.g. [sweep] beta = "
+            "{logspace = [0.1, 10, 25]} (docs/sweeps.md)."
+        )
+    store = Path(args.store) if args.store else default_store_path(args.case)
+    t0 = time.perf_counter()
+    ds = sweep(
+        case,
+        store=store,
+        scheduler=args.scheduler,
+        dask_local=args.dask_local,
+        workers=args.workers,
+        progress=not args.quiet,
+        overwrite=args.overwrite,
+    )
+    wall = time.perf_counter() - t0
+    runs = int(ds.run.max())
+    now = int((ds.run == runs).sum()) if runs else 0
+    failed = int(ds.status.isin(["T_MAX", "BLEW_UP", "SINGULAR", "ERROR"]).sum())
+    rows = [
+        ("store", str(store)),
+        ("grid", " x ".join(f"{d}: {n}" for d, n in ds.sizes.items() if d != "pair")),
+        (
+            "points",
+            f"{int(ds.done.sum())} done, {failed} failed, {now} computed by "
+            f"the latest run",
+        ),
+        (
+            "wall time",
+            f"{wall:.2f} s"
+            + (f" ({now / wall:.2f} points/s)" if now and wall > 0 else ""),
+        ),
+    ]
+    eta = ds.efficiency.where(ds.fluttering)
+    if bool(np.isfinite(eta).any()):
+        best = eta.argmax(...)
+        where = ", ".join(
+            f"{d}={float(ds[d][i]):.6g}"
+            if ds[d].dtype.kind in "fi"
+            else f"{d}={ds[d].values[int(i)]}"
+            for d, i in best.items()
+        )
+        rows.append(("best efficiency", f"{float(eta[best]):.6g} at {where}"))
+    _rows(rows)
+    return 0
+
+
+def _flat_frame(ds: Any) -> Any:
+    import xarray as xr
+
+    keep = {}
+    for name, v in ds.data_vars.items():
+        if "pair" in v.dims:
+            for k in range(ds.sizes["pair"]):
+                keep[f"{name}_{k}"] = v.isel(pair=k, drop=True)
+        else:
+            keep[name] = v
+    flat = xr.Dataset(keep, coords={c: ds.coords[c] for c in ds.coords if c != "pair"})
+    return flat.to_dataframe().reset_index()
+
+
+def run_export(args: argparse.Namespace) -> int:
+    """Run ``piezoflag export``; return the exit code."""
+    from ..sweep_store import open_store
+
+    if not args.netcdf and not args.csv:
+        raise ValueError("export needs --netcdf FILE and/or --csv FILE.")
+    ds = open_store(args.store)
+    if args.netcdf:
+        Path(args.netcdf).parent.mkdir(parents=True, exist_ok=True)
+        ds.to_netcdf(args.netcdf)
+        print(f"wrote {args.netcdf}")
+    if args.csv:
+        Path(args.csv).parent.mkdir(parents=True, exist_ok=True)
+        df = _flat_frame(ds)
+        with open(args.csv, "w", encoding="utf-8", newline="") as fh:
+            fh.write(f"# piezoflag sweep exported from {args.store}\n")
+            for k, v in ds.attrs.items():
+                fh.write(f"# {k}: {v}\n")
+            df.to_csv(fh, index=False)
+        print(f"wrote {args.csv} ({len(df)} rows)")
+    return 0
+
+
+def run_optimize(args: argparse.Namespace) -> int:
+    """Run ``piezoflag optimize``; return the exit code."""
+    from ..case import load_case
+    from ..sweep import optimize
+
+    case = load_case(args.case)
+    res = optimize(
+        case,
+        args.over,
+        tuple(args.bounds) if args.bounds else None,
+        n_seed=args.seed_points,
+        scale=args.scale,
+        xtol=args.xtol,
+        store=args.store,
+        overwrite=args.overwrite,
+        scheduler=args.scheduler,
+        dask_local=args.dask_local,
+        workers=args.workers,
+        progress=not args.quiet and not args.json,
+    )
+    m = res.metrics
+    omega = m.get("omega")
+    if args.json:
+        out = res.to_dict()
+        out["cached"] = res.cached
+        print(json.dumps(out, indent=2, allow_nan=True))
+        return 0
+    rows = [
+        (f"{res.parameter}_opt", f"{res.x_opt:.6g}"),
+        ("eta_max", f"{res.eta_max:.6g}"),
+        ("amplitude A", f"{m.get('amplitude', math.nan):.6g}"),
+        ("frequency f", f"{m.get('frequency', math.nan):.6g}"),
+        ("power P_e", f"{m.get('power', math.nan):.6g}"),
+        ("status", f"{m.get('status')} (valid={m.get('valid')})"),
+    ]
+    if res.parameter.split(".")[-1] == "beta" and omega:
+        rows.append(("1/omega (weak coupling)", f"{1.0 / omega:.6g}"))
+    rows += [
+        (
+            "evaluations",
+            f"{res.n_seed} seed + {res.n_evaluations} refinement"
+            + (" (cached)" if res.cached else ""),
+        ),
+        ("bounds", f"[{res.bounds[0]:g}, {res.bounds[1]:g}] ({res.scale})"),
+    ]
+    if args.store:
+        rows.append(("store", str(args.store)))
+    _rows(rows)
+    return 0
