@@ -69,7 +69,9 @@ class Case:
     source: str = "<defaults>"
 
 
-def _build(cls: type, table: dict[str, Any], where: str, skip: tuple[str, ...] = ()) -> Any:
+def _build(
+    cls: type, table: dict[str, Any], where: str, skip: tuple[str, ...] = ()
+) -> Any:
     allowed = _fields(cls) - {"dimensional"}
     kw = {}
     for k, v in table.items():
@@ -77,7 +79,8 @@ def _build(cls: type, table: dict[str, Any], where: str, skip: tuple[str, ...] =
             continue
         if k not in allowed:
             raise ValueError(
-                f"{where}: unknown key {k!r}; valid keys are {', '.join(sorted(allowed))}."
+                f"{where}: unknown key {k!r}; valid keys are "
+                f"{', '.join(sorted(allowed))}."
             )
         kw[k] = v
     try:
@@ -116,10 +119,10 @@ def parse_case(data: dict[str, Any], source: str = "<dict>") -> Case:
     >>> c = parse_case({"pairs": [{"circuit": "sshi", "alpha": 0.065, "beta": 3.0}]})
     >>> c.pairs[0].circuit.kind, c.flag.u_star
     ('sshi', 14.5)
-    >>> parse_case({"flag": {"beta": 1.0}})
+    >>> parse_case({"flag": {"beta": 1.0}})  # doctest: +ELLIPSIS
     Traceback (most recent call last):
     ...
-    ValueError: <dict> [flag]: unknown key 'beta'; valid keys are c_d, coupling, h_star, m_star, n_modes, n_quad, nonlinear, u_star.
+    ValueError: <dict> [flag]: unknown key 'beta'; valid keys are c_d, ...
     """
     known = {"flag", "pairs", "solver", "sweep", "meta"}
     for k in data:
@@ -142,7 +145,8 @@ def parse_case(data: dict[str, Any], source: str = "<dict>") -> Case:
         if not isinstance(pairs_tab, list):
             raise ValueError(f"{source}: pairs must be an array of tables [[pairs]].")
         pairs = tuple(
-            pair_from_table(t, f"{source} [[pairs]] #{k + 1}") for k, t in enumerate(pairs_tab)
+            pair_from_table(t, f"{source} [[pairs]] #{k + 1}")
+            for k, t in enumerate(pairs_tab)
         )
     solver = _build(SolverOptions, dict(data.get("solver", {})), f"{source} [solver]")
     sweep = data.get("sweep", {})

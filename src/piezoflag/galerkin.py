@@ -88,7 +88,9 @@ class GalerkinBasis:
         return self.end_coef @ self.end_slopes
 
 
-def _cumulative_slope_products(n_modes: int, s_nodes: FloatArray, n_sub: int) -> FloatArray:
+def _cumulative_slope_products(
+    n_modes: int, s_nodes: FloatArray, n_sub: int
+) -> FloatArray:
     """Φ_kl(s_m) = ∫_0^{s_m} φ_k'φ_l' ds with an n_sub-point Gauss rule per node."""
     xg, wg = np.polynomial.legendre.leggauss(n_sub)
     out = np.empty((n_modes, n_modes, s_nodes.size))
@@ -101,7 +103,10 @@ def _cumulative_slope_products(n_modes: int, s_nodes: FloatArray, n_sub: int) ->
 
 
 def build_basis(
-    n_modes: int, pairs: Sequence[ElectrodePair], n_quad: int | None = None, n_sub: int = 80
+    n_modes: int,
+    pairs: Sequence[ElectrodePair],
+    n_quad: int | None = None,
+    n_sub: int = 80,
 ) -> GalerkinBasis:
     """Precompute the Galerkin basis for N modes and the given electrode pairs.
 
@@ -154,7 +159,9 @@ def build_basis(
         for e, c in row.items():
             end_coef[p, e] = c
     end_slopes = (
-        mode_shapes(np.array(ends), n_modes, 1)[1].T if n_ends else np.zeros((0, n_modes))
+        mode_shapes(np.array(ends), n_modes, 1)[1].T
+        if n_ends
+        else np.zeros((0, n_modes))
     )
     ell = np.array([p.length for p in pairs], dtype=float)
     return GalerkinBasis(

@@ -68,13 +68,23 @@ def params_dict(flag: FlagParams, pairs: tuple[ElectrodePair, ...]) -> dict[str,
         out["dimensional"] = dict(flag.dimensional)
     for p in pairs:
         c = p.circuit
-        d: dict[str, Any] = {"s_minus": p.s_minus, "s_plus": p.s_plus,
-                             "segments": [list(s) for s in p.parts],
-                             "circuit": c.kind, "alpha": c.alpha, "beta": c.beta}
+        d: dict[str, Any] = {
+            "s_minus": p.s_minus,
+            "s_plus": p.s_plus,
+            "segments": [list(s) for s in p.parts],
+            "circuit": c.kind,
+            "alpha": c.alpha,
+            "beta": c.beta,
+        }
         if isinstance(c, SSHICircuit | SSHIRLCCircuit):
-            d.update(q_i=c.q_i, inversion=c.gamma_inv, trigger=c.trigger,
-                     switch_delay=c.switch_delay, lockout=c.lockout,
-                     hysteresis=c.hysteresis)
+            d.update(
+                q_i=c.q_i,
+                inversion=c.gamma_inv,
+                trigger=c.trigger,
+                switch_delay=c.switch_delay,
+                lockout=c.lockout,
+                hysteresis=c.hysteresis,
+            )
         if isinstance(c, SSHIRLCCircuit):
             d.update(gamma=c.gamma, substeps=c.substeps)
         out["pairs"].append(d)
@@ -200,9 +210,11 @@ class LimitCycle:
             "n_cycles": self.n_cycles,
             "t_end": self.t_end,
             "parameters": params_dict(sysm.flag, sysm.pairs),
-            "solver": {"dt": self.solution.options.dt,
-                       "backend": self.solution.options.backend,
-                       "saturation_tol": self.solution.options.saturation_tol},
+            "solver": {
+                "dt": self.solution.options.dt,
+                "backend": self.solution.options.backend,
+                "saturation_tol": self.solution.options.saturation_tol,
+            },
             "conventions": CONVENTIONS,
             "version": __version__,
         }
@@ -216,7 +228,8 @@ CONVENTIONS: dict[str, str] = {
     "efficiency": "eta = P_e / (1/2 M* A), P_e excludes switch losses",
     "amplitude": "A = peak-to-peak excursion of y(1,t)",
     "coupling": "alpha lineic (alpha = chi/sqrt(B c)); beta = R C_p U_inf / L",
-    "sshi_inversion": "gamma = exp(-pi/(2 Q_i)); resolved switch zeta = 1/sqrt(1+4Q_i^2)",
+    "sshi_inversion": "gamma = exp(-pi/(2 Q_i)); resolved switch "
+    "zeta = 1/sqrt(1+4Q_i^2)",
     "sshi_trigger": "extrema of Delta theta_p located inside the step",
 }
 
@@ -253,7 +266,8 @@ def analyse(
     blew = sol.status in (Status.BLEW_UP, Status.SINGULAR)
     decayed = sol.status is Status.DECAYED
     inv = tuple(
-        float(p.circuit.gamma_inv) if isinstance(p.circuit, SSHICircuit | SSHIRLCCircuit)
+        float(p.circuit.gamma_inv)
+        if isinstance(p.circuit, SSHICircuit | SSHIRLCCircuit)
         else math.nan
         for p in sysm.pairs
     )
@@ -270,14 +284,30 @@ def analyse(
     if blew or K < 1:
         z = tuple(nan for _ in range(P))
         return LimitCycle(
-            amplitude=0.0 if decayed else nan, frequency=nan,
-            power=0.0 if decayed else nan, efficiency=0.0 if decayed else nan,
-            switch_loss=nan, power_fluid=nan, power_drag=nan, balance_residual=nan,
-            power_per_pair=z, switch_loss_per_pair=z, switches_per_period=z,
-            inversion=inv, tip_slope_max=nan, tip_angle_max=nan, saturated=False,
-            periodic=False, period_multiplicity=0,
-            valid=decayed, blew_up=blew, fluttering=False, status=sol.status,
-            n_cycles=len(cyc), t_end=sol.t_end, amplitude_definition=amplitude,
+            amplitude=0.0 if decayed else nan,
+            frequency=nan,
+            power=0.0 if decayed else nan,
+            efficiency=0.0 if decayed else nan,
+            switch_loss=nan,
+            power_fluid=nan,
+            power_drag=nan,
+            balance_residual=nan,
+            power_per_pair=z,
+            switch_loss_per_pair=z,
+            switches_per_period=z,
+            inversion=inv,
+            tip_slope_max=nan,
+            tip_angle_max=nan,
+            saturated=False,
+            periodic=False,
+            period_multiplicity=0,
+            valid=decayed,
+            blew_up=blew,
+            fluttering=False,
+            status=sol.status,
+            n_cycles=len(cyc),
+            t_end=sol.t_end,
+            amplitude_definition=amplitude,
             solution=sol,
         )
     last, first = cyc[-1], cyc[-1 - K]
@@ -303,16 +333,31 @@ def analyse(
     A_pp = A if amplitude == "peak_to_peak" else 2 * A
     valid = bool(slope <= VALID_MAX_TIP_SLOPE and A_pp <= VALID_MAX_AMPLITUDE)
     return LimitCycle(
-        amplitude=A, frequency=K / T, power=pe, efficiency=eta, switch_loss=ps,
-        power_fluid=p_fluid, power_drag=p_drag, balance_residual=resid,
-        power_per_pair=p_pair, switch_loss_per_pair=sw_pair,
-        switches_per_period=tuple(float(c) for c in counts), inversion=inv,
-        tip_slope_max=slope, tip_angle_max=float(np.max(np.abs(th))),
-        saturated=sol.status in (Status.SATURATED, Status.STATIONARY), valid=valid,
-        blew_up=False, periodic=sol.status is Status.SATURATED,
+        amplitude=A,
+        frequency=K / T,
+        power=pe,
+        efficiency=eta,
+        switch_loss=ps,
+        power_fluid=p_fluid,
+        power_drag=p_drag,
+        balance_residual=resid,
+        power_per_pair=p_pair,
+        switch_loss_per_pair=sw_pair,
+        switches_per_period=tuple(float(c) for c in counts),
+        inversion=inv,
+        tip_slope_max=slope,
+        tip_angle_max=float(np.max(np.abs(th))),
+        saturated=sol.status in (Status.SATURATED, Status.STATIONARY),
+        valid=valid,
+        blew_up=False,
+        periodic=sol.status is Status.SATURATED,
         period_multiplicity=sol.period_multiplicity,
-        fluttering=True, status=sol.status, n_cycles=len(cyc), t_end=sol.t_end,
-        amplitude_definition=amplitude, solution=sol,
+        fluttering=True,
+        status=sol.status,
+        n_cycles=len(cyc),
+        t_end=sol.t_end,
+        amplitude_definition=amplitude,
+        solution=sol,
     )
 
 

@@ -118,7 +118,9 @@ def mode_shapes(
     return out
 
 
-def gauss_legendre(n: int, a: float = 0.0, b: float = 1.0) -> tuple[FloatArray, FloatArray]:
+def gauss_legendre(
+    n: int, a: float = 0.0, b: float = 1.0
+) -> tuple[FloatArray, FloatArray]:
     """Gauss–Legendre nodes and weights on [a, b].
 
     Examples

@@ -14,6 +14,7 @@ MODEL.md, CIRCUITS.md: ``shared/spec``.
 from __future__ import annotations
 
 import dataclasses
+import itertools
 import math
 from dataclasses import dataclass, field
 from typing import Any, Literal
@@ -24,8 +25,6 @@ from .errors import check_finite, check_range
 
 __all__ = [
     "CIRCUIT_KINDS",
-    "alpha_lineic",
-    "alpha_per_patch",
     "Circuit",
     "ElectrodePair",
     "FlagParams",
@@ -33,6 +32,8 @@ __all__ = [
     "SSHIRLCCircuit",
     "SolverOptions",
     "StandardCircuit",
+    "alpha_lineic",
+    "alpha_per_patch",
     "inversion_from_q_i",
     "q_i_from_inversion",
 ]
@@ -275,7 +276,9 @@ def q_i_from_inversion(inversion: float) -> float:
     >>> round(q_i_from_inversion(inversion_from_q_i(1.9)), 12)
     1.9
     """
-    g = check_range("inversion", inversion, low=0.0, high=1.0, low_open=True, high_open=True)
+    g = check_range(
+        "inversion", inversion, low=0.0, high=1.0, low_open=True, high_open=True
+    )
     return -math.pi / (2.0 * math.log(g))
 
 
@@ -503,7 +506,9 @@ class ElectrodePair:
 
     s_minus: float = 0.0
     s_plus: float = 1.0
-    circuit: Circuit = field(default_factory=lambda: StandardCircuit(alpha=0.0, beta=1.0))
+    circuit: Circuit = field(
+        default_factory=lambda: StandardCircuit(alpha=0.0, beta=1.0)
+    )
     segments: tuple[tuple[float, float, float], ...] | None = None
 
     def __post_init__(self) -> None:
@@ -540,7 +545,7 @@ class ElectrodePair:
             if not segs:
                 raise ValueError("segments must hold at least one (s0, s1, sign).")
             segs.sort()
-            for (a0, a1, _), (b0, _, _) in zip(segs, segs[1:], strict=False):
+            for (a0, a1, _), (b0, _, _) in itertools.pairwise(segs):
                 if b0 < a1:
                     raise ValueError(
                         f"segments overlap: [{a0}, {a1}] and [{b0}, ...] (got "
@@ -657,22 +662,28 @@ class SolverOptions:
     rtol: float = 1e-9
 
     def __post_init__(self) -> None:
-        check_range("dt", self.dt, low=0.0, high=0.2, low_open=True,
-                    hint="RK4 on this model is accurate for dt <= 0.02.")
+        check_range(
+            "dt",
+            self.dt,
+            low=0.0,
+            high=0.2,
+            low_open=True,
+            hint="RK4 on this model is accurate for dt <= 0.02.",
+        )
         check_range("t_max", self.t_max, low=0.0, high=1e7, low_open=True)
         check_range("t_min", self.t_min, low=0.0, high=float(self.t_max))
-        check_range("saturation_tol", self.saturation_tol, low=0.0, high=1.0,
-                    low_open=True)
+        check_range(
+            "saturation_tol", self.saturation_tol, low=0.0, high=1.0, low_open=True
+        )
         _check_int("saturation_cycles", self.saturation_cycles, 1, 1000)
         _check_int("average_cycles", self.average_cycles, 1, 1000)
-        check_range("stationary_tol", self.stationary_tol, low=0.0, high=1.0,
-                    low_open=True)
+        check_range(
+            "stationary_tol", self.stationary_tol, low=0.0, high=1.0, low_open=True
+        )
         _check_int("stationary_window", self.stationary_window, 0, 10000)
-        check_range("perturbation", self.perturbation, low=0.0, high=1.0,
-                    low_open=True)
+        check_range("perturbation", self.perturbation, low=0.0, high=1.0, low_open=True)
         _check_int("record_stride", self.record_stride, 1, 10**6)
-        check_range("blowup_amplitude", self.blowup_amplitude, low=0.0,
-                    low_open=True)
+        check_range("blowup_amplitude", self.blowup_amplitude, low=0.0, low_open=True)
         _check_choice("backend", self.backend, ("numba", "scipy"))
         check_range("rtol", self.rtol, low=1e-14, high=1e-2)
 

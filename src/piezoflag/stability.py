@@ -50,7 +50,11 @@ def linear_matrix(
     (8, 8)
     """
     pairs = tuple(pairs)
-    b = basis if basis is not None else build_basis(flag.n_modes, pairs, flag.quad_nodes)
+    b = (
+        basis
+        if basis is not None
+        else build_basis(flag.n_modes, pairs, flag.quad_nodes)
+    )
     n, p = flag.n_modes, len(pairs)
     Mc = flag.added_mass
     m = 1.0 + Mc
@@ -95,8 +99,11 @@ class LinearMode:
 
     def to_dict(self) -> dict[str, float]:
         """JSON-ready dictionary."""
-        return {"growth_rate": self.growth_rate, "omega": self.omega,
-                "frequency": self.frequency}
+        return {
+            "growth_rate": self.growth_rate,
+            "omega": self.omega,
+            "frequency": self.frequency,
+        }
 
 
 def leading_mode(
@@ -128,8 +135,11 @@ class StabilityThreshold:
 
     def to_dict(self) -> dict[str, float]:
         """JSON-ready dictionary."""
-        return {"u_star_c": self.u_star_c, "omega_c": self.omega_c,
-                "frequency_c": self.omega_c / (2 * np.pi)}
+        return {
+            "u_star_c": self.u_star_c,
+            "omega_c": self.omega_c,
+            "frequency_c": self.omega_c / (2 * np.pi),
+        }
 
 
 def critical_velocity(
@@ -154,19 +164,28 @@ def critical_velocity(
 
     Examples
     --------
-    >>> th = critical_velocity(FlagParams(u_star=10, m_star=0.67, h_star=0.3, n_modes=8))
+    >>> flag = FlagParams(u_star=10, m_star=0.67, h_star=0.3, n_modes=8)
+    >>> th = critical_velocity(flag)
     >>> 12 < th.u_star_c < 14.5
     True
     """
-    check_range("step", step, low=0.0, high=0.05, low_open=True,
-                hint="a coarser scan can jump over a branch switch.")
+    check_range(
+        "step",
+        step,
+        low=0.0,
+        high=0.05,
+        low_open=True,
+        hint="a coarser scan can jump over a branch switch.",
+    )
     check_range("u_min", u_min, low=0.0, low_open=True)
     check_range("u_max", u_max, low=u_min, low_open=True)
     pairs = tuple(pairs)
     basis = build_basis(flag.n_modes, pairs, flag.quad_nodes)
 
     def rate(u: float) -> float:
-        return leading_mode(dataclasses.replace(flag, u_star=u), pairs, basis).growth_rate
+        return leading_mode(
+            dataclasses.replace(flag, u_star=u), pairs, basis
+        ).growth_rate
 
     u_prev = u_min
     r_prev = rate(u_prev)
@@ -181,7 +200,9 @@ def critical_velocity(
         if r > 0:
             uc = brentq(rate, u_prev, u, xtol=xtol, rtol=1e-14)
             m = leading_mode(dataclasses.replace(flag, u_star=uc), pairs, basis)
-            return StabilityThreshold(u_star_c=float(uc), omega_c=m.omega, scan_step=step)
+            return StabilityThreshold(
+                u_star_c=float(uc), omega_c=m.omega, scan_step=step
+            )
         u_prev, r_prev = u, r
     raise PiezoflagError(
         f"no flutter threshold found for U* in [{u_min}, {u_max}]; raise u_max."

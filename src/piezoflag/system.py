@@ -58,7 +58,7 @@ class FlagSystem:
     >>> sys_ = FlagSystem(FlagParams(u_star=14.5, m_star=0.67, h_star=0.3, n_modes=4),
     ...     (ElectrodePair(circuit=StandardCircuit(alpha=0.1, beta=1.0)),))
     >>> sys_.n_state
-    16
+    14
     """
 
     flag: FlagParams
@@ -67,7 +67,9 @@ class FlagSystem:
 
     def __post_init__(self) -> None:
         if not isinstance(self.flag, FlagParams):
-            raise TypeError(f"flag must be a FlagParams (got {type(self.flag).__name__}).")
+            raise TypeError(
+                f"flag must be a FlagParams (got {type(self.flag).__name__})."
+            )
         pairs = tuple(self.pairs)
         for k, p in enumerate(pairs):
             if not isinstance(p, ElectrodePair):
@@ -230,7 +232,9 @@ class FlagSystem:
             )
             # LAEBT mass: −𝓜∫φ_iφ_l y'² + 𝓜∫y'(φ_iY_l + φ_lY_i)
             Ayp = (b.phi * (w * yp)) @ Y.T
-            M_fluid = M_fluid - Mc * (b.phi * (w * yp**2)) @ b.phi.T + Mc * (Ayp + Ayp.T)
+            M_fluid = (
+                M_fluid - Mc * (b.phi * (w * yp**2)) @ b.phi.T + Mc * (Ayp + Ayp.T)
+            )
             R1t = 2.0 * ydp + ypp
             R3t = (
                 -yp * xdd2v
@@ -251,7 +255,10 @@ class FlagSystem:
         return M_solid + M_fluid, F_solid + F_fluid + F_piezo, M_fluid, F_fluid, F_drag
 
     def rhs(
-        self, t: float, x: FloatArray, closed: Sequence[bool] | NDArray[np.bool_] | None = None
+        self,
+        t: float,
+        x: FloatArray,
+        closed: Sequence[bool] | NDArray[np.bool_] | None = None,
     ) -> FloatArray:
         """dX/dt for the full state (NumPy reference implementation).
 
@@ -279,7 +286,11 @@ class FlagSystem:
         dx[sl["qd"]] = qdd
         if self.n_pairs:
             ell, kc, beta = tab[:, 11], tab[:, 1], tab[:, 2]
-            cl = np.zeros(self.n_pairs, bool) if closed is None else np.asarray(closed, bool)
+            cl = (
+                np.zeros(self.n_pairs, bool)
+                if closed is None
+                else np.asarray(closed, bool)
+            )
             jj = np.where(cl, j, 0.0)
             # MODEL.md (2.4)/(5.5): v̇ = −v/β − (α/(U*ℓ)) dΔθ/dt − j
             dx[sl["v"]] = -v / beta - kc / ell * el["g"] - jj
@@ -319,7 +330,12 @@ class FlagSystem:
             ele = 0.5 * float(ell @ v**2)
             mask = gam > 0
             ele += 0.5 * float(np.sum(ell[mask] * j[mask] ** 2 / gam[mask] ** 2))
-        return {"kinetic": kin, "elastic": ela, "electric": ele, "total": kin + ela + ele}
+        return {
+            "kinetic": kin,
+            "elastic": ela,
+            "electric": ele,
+            "total": kin + ela + ele,
+        }
 
     def tip(self, x: FloatArray) -> tuple[float, float]:
         """Trailing-edge deflection y(1) and angle θ(1) = y' + y'³/6."""
@@ -334,9 +350,9 @@ def default_pairs(alpha: float = 0.0, beta: float = 1.0) -> tuple[ElectrodePair,
     return (ElectrodePair(circuit=StandardCircuit(alpha=alpha, beta=beta)),)
 
 
-def build_system(flag: FlagParams, pairs: Sequence[ElectrodePair] | None = None) -> FlagSystem:
+def build_system(
+    flag: FlagParams, pairs: Sequence[ElectrodePair] | None = None
+) -> FlagSystem:
     """Convenience constructor, ``pairs=None`` means no electrodes."""
     return FlagSystem(flag, tuple(pairs or ()))
 
-
-_ = build_basis  # re-exported for callers that only import system

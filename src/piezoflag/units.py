@@ -83,10 +83,22 @@ class Device:
     c_d: float = 1.8
 
     def __post_init__(self) -> None:
-        for name in ("mu", "u_inf", "length", "width", "bending_rigidity",
-                     "capacitance", "rho_fluid"):
-            check_range(name, getattr(self, name), low=0.0, low_open=True,
-                        hint="SI units, see the Device docstring.")
+        for name in (
+            "mu",
+            "u_inf",
+            "length",
+            "width",
+            "bending_rigidity",
+            "capacitance",
+            "rho_fluid",
+        ):
+            check_range(
+                name,
+                getattr(self, name),
+                low=0.0,
+                low_open=True,
+                hint="SI units, see the Device docstring.",
+            )
         check_range("chi", self.chi, low=0.0)
         check_range("c_d", self.c_d, low=0.0, high=10.0)
         if (self.conductance is None) == (self.resistance is None):
@@ -107,7 +119,9 @@ class Device:
     @property
     def load_conductance(self) -> float:
         """G [S]."""
-        return self.conductance if self.conductance is not None else 1.0 / self.resistance  # type: ignore[operator]
+        return (
+            self.conductance if self.conductance is not None else 1.0 / self.resistance
+        )  # type: ignore[operator]
 
     @property
     def u_star(self) -> float:
@@ -122,7 +136,9 @@ class Device:
     @property
     def alpha(self) -> float:
         """α = χ √(L/(BC))."""
-        return self.chi * math.sqrt(self.length / (self.bending_rigidity * self.capacitance))
+        return self.chi * math.sqrt(
+            self.length / (self.bending_rigidity * self.capacitance)
+        )
 
     @property
     def beta(self) -> float:
@@ -134,14 +150,21 @@ class Device:
         """Γ = L/(U∞ √(L_e C)); NaN without an inductance."""
         if self.inductance is None:
             return math.nan
-        return self.length / (self.u_inf * math.sqrt(self.inductance * self.capacitance))
+        return self.length / (
+            self.u_inf * math.sqrt(self.inductance * self.capacitance)
+        )
 
     def flag_params(self, *, n_modes: int = 10) -> FlagParams:
         """The non-dimensional flag (SI inputs kept in ``dimensional``)."""
         return FlagParams.from_dimensional(
-            mu=self.mu, u_inf=self.u_inf, length=self.length, width=self.width,
-            bending_rigidity=self.bending_rigidity, rho_fluid=self.rho_fluid,
-            c_d=self.c_d, n_modes=n_modes,
+            mu=self.mu,
+            u_inf=self.u_inf,
+            length=self.length,
+            width=self.width,
+            bending_rigidity=self.bending_rigidity,
+            rho_fluid=self.rho_fluid,
+            c_d=self.c_d,
+            n_modes=n_modes,
         )
 
     def pair(self, circuit: str = "standard") -> ElectrodePair:
@@ -155,9 +178,12 @@ class Device:
                 c = SSHICircuit(alpha=self.alpha, beta=self.beta, q_i=self.q_i)
             else:
                 if self.inductance is None:
-                    raise ValueError("circuit='sshi-rlc' needs inductance [H] (got None).")
-                c = SSHIRLCCircuit(alpha=self.alpha, beta=self.beta, q_i=self.q_i,
-                                   gamma=self.gamma_lc)
+                    raise ValueError(
+                        "circuit='sshi-rlc' needs inductance [H] (got None)."
+                    )
+                c = SSHIRLCCircuit(
+                    alpha=self.alpha, beta=self.beta, q_i=self.q_i, gamma=self.gamma_lc
+                )
         else:
             raise ValueError(
                 "circuit must be 'standard', 'sshi' or 'sshi-rlc' "
@@ -190,20 +216,49 @@ class Device:
 
     def to_dict(self) -> dict[str, Any]:
         """SI inputs and the derived groups."""
-        si = {k: getattr(self, k) for k in (
-            "mu", "u_inf", "length", "width", "bending_rigidity", "capacitance",
-            "chi", "conductance", "resistance", "inductance", "q_i", "rho_fluid", "c_d")}
-        groups = {"u_star": self.u_star, "m_star": self.m_star,
-                  "h_star": self.width / self.length, "alpha": self.alpha,
-                  "beta": self.beta, "gamma": self.gamma_lc, "c_d": self.c_d}
+        si = {
+            k: getattr(self, k)
+            for k in (
+                "mu",
+                "u_inf",
+                "length",
+                "width",
+                "bending_rigidity",
+                "capacitance",
+                "chi",
+                "conductance",
+                "resistance",
+                "inductance",
+                "q_i",
+                "rho_fluid",
+                "c_d",
+            )
+        }
+        groups = {
+            "u_star": self.u_star,
+            "m_star": self.m_star,
+            "h_star": self.width / self.length,
+            "alpha": self.alpha,
+            "beta": self.beta,
+            "gamma": self.gamma_lc,
+            "c_d": self.c_d,
+        }
         return {"si": si, "nondimensional": groups, "scales": self.scales()}
 
 
 #: The seed paper's Table 2 (measured experimental parameters), air at 1.2 kg/m³,
 #: lowest load conductance of the stated range (1e-6 S).
 TABLE2 = Device(
-    mu=7e-3, u_inf=12.7, length=0.10, width=0.03, bending_rigidity=5.3e-5,
-    capacitance=58e-9, chi=3.6e-7, conductance=1e-6, inductance=50e-3, q_i=1.9,
+    mu=7e-3,
+    u_inf=12.7,
+    length=0.10,
+    width=0.03,
+    bending_rigidity=5.3e-5,
+    capacitance=58e-9,
+    chi=3.6e-7,
+    conductance=1e-6,
+    inductance=50e-3,
+    q_i=1.9,
 )
 
 
@@ -228,7 +283,9 @@ def to_si(result: Any, device: Device) -> dict[str, float]:
     sysm = result.solution.system
     if sysm.n_pairs:
         v = result.solution.voltage[:, 0]
-        win = result.solution.t >= result.solution.t[-1] - 2.0 / max(result.frequency, 1e-9)
+        win = result.solution.t >= result.solution.t[-1] - 2.0 / max(
+            result.frequency, 1e-9
+        )
         out["voltage_peak_v"] = float(abs(v[win]).max() * sc["voltage_v"])
         c = sysm.pairs[0].circuit
         out["resistance_ohm"] = device.resistance_for(c.beta)

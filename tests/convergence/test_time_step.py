@@ -50,6 +50,7 @@ def test_time_order_is_four(circuit) -> None:
 
 def test_resolved_switch_converges_in_substeps() -> None:
     """The sub-stepped closure converges (RK4 on the π/Γ closure, order ≥ 3.5)."""
+
     def final(sub: int) -> np.ndarray:
         c = SSHIRLCCircuit(alpha=0.5, beta=4.0, q_i=1.9, gamma=180.0, substeps=int(sub))
         return _final_state(c, 0.01)

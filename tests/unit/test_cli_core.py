@@ -17,7 +17,9 @@ def _json(capsys, argv):
 
 def test_stability_paper_point(capsys) -> None:
     """Acceptance (issue 2): the threshold at M* = 0.67, H* = 0.3 is below 14.5."""
-    rc, d = _json(capsys, ["stability", "--m-star", "0.67", "--h-star", "0.3", "--json"])
+    rc, d = _json(
+        capsys, ["stability", "--m-star", "0.67", "--h-star", "0.3", "--json"]
+    )
     assert rc == 0
     assert 12.0 < d["u_star_c"] < 14.5
     assert d["omega_c"] > 0
@@ -29,12 +31,23 @@ def test_stability_eigenvalue(capsys) -> None:
 
 
 def test_run_json_small(capsys) -> None:
-    rc, d = _json(capsys, ["run", "--alpha", "0.065", "--beta", "0.9", "--modes", "6",
-                           "--json"])
+    rc, d = _json(
+        capsys, ["run", "--alpha", "0.065", "--beta", "0.9", "--modes", "6", "--json"]
+    )
     assert rc == 0
-    for key in ("amplitude", "frequency", "power", "efficiency", "saturated", "valid",
-                "blew_up", "parameters", "switch_loss", "switches_per_period",
-                "inversion"):
+    for key in (
+        "amplitude",
+        "frequency",
+        "power",
+        "efficiency",
+        "saturated",
+        "valid",
+        "blew_up",
+        "parameters",
+        "switch_loss",
+        "switches_per_period",
+        "inversion",
+    ):
         assert key in d
     assert d["saturated"] and d["valid"] and not d["blew_up"]
     assert d["parameters"]["pairs"][0]["beta"] == 0.9
@@ -42,8 +55,23 @@ def test_run_json_small(capsys) -> None:
 
 def test_run_sshi_json(capsys) -> None:
     """Acceptance (issue 3): an SSHI run saturates with two switches per period."""
-    rc, d = _json(capsys, ["run", "--circuit", "sshi", "--q-i", "1.9", "--alpha", "0.065",
-                           "--beta", "3", "--modes", "6", "--json"])
+    rc, d = _json(
+        capsys,
+        [
+            "run",
+            "--circuit",
+            "sshi",
+            "--q-i",
+            "1.9",
+            "--alpha",
+            "0.065",
+            "--beta",
+            "3",
+            "--modes",
+            "6",
+            "--json",
+        ],
+    )
     assert rc == 0 and d["saturated"]
     assert d["switches_per_period"] == [2.0]
     assert d["inversion"][0] == pytest.approx(0.437475, abs=1e-6)
@@ -98,8 +126,19 @@ def test_malformed_case_file(capsys, tmp_path) -> None:
 
 def test_run_device_gives_si_results(capsys) -> None:
     """`run --device` maps Table 2 to groups and answers in mW, Hz, Ω, H."""
-    rc, d = _json(capsys, ["run", "--device", "examples/table2_device.toml",
-                           "--circuit", "sshi-rlc", "--modes", "6", "--json"])
+    rc, d = _json(
+        capsys,
+        [
+            "run",
+            "--device",
+            "examples/table2_device.toml",
+            "--circuit",
+            "sshi-rlc",
+            "--modes",
+            "6",
+            "--json",
+        ],
+    )
     assert rc == 0
     si, p = d["si"], d["parameters"]
     assert p["u_star"] == pytest.approx(14.595, abs=1e-3)

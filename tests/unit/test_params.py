@@ -51,7 +51,9 @@ def test_flag_wrong_types() -> None:
 
 
 def test_circuit_bad_input() -> None:
-    with pytest.raises(ValueError, match=r"beta must be in \(0, 1e\+06\] \(got beta=-0.5\)"):
+    with pytest.raises(
+        ValueError, match=r"beta must be in \(0, 1e\+06\] \(got beta=-0.5\)"
+    ):
         StandardCircuit(alpha=0.1, beta=-0.5)
     with pytest.raises(ValueError, match="alpha must be in"):
         StandardCircuit(alpha=-0.1, beta=1.0)
@@ -71,7 +73,9 @@ def test_circuit_bad_input() -> None:
 
 def test_electrode_bad_input() -> None:
     c = StandardCircuit(alpha=0.1, beta=1.0)
-    with pytest.raises(ValueError, match=r"s_plus must be in \[0, 1\] \(got s_plus=1.2\)"):
+    with pytest.raises(
+        ValueError, match=r"s_plus must be in \[0, 1\] \(got s_plus=1.2\)"
+    ):
         ElectrodePair(s_minus=0.0, s_plus=1.2, circuit=c)
     with pytest.raises(ValueError, match="0 <= s_minus < s_plus <= 1"):
         ElectrodePair(s_minus=0.6, s_plus=0.4, circuit=c)
@@ -137,11 +141,18 @@ def test_t18_lineic_vs_per_patch_convention() -> None:
     (1+𝓜)q̈ + 2𝓜Bq̇ + (Λ⁴/U*² + 𝓜C)q + drag − (α_p/U*) χ v_p = 0 and
     v̇_p + v_p/β + (α_p/U*) χ·q̇ = 0, χ = φ'(s⁺) − φ'(s⁻).
     """
-    flag = FlagParams(u_star=12.0, m_star=0.67, h_star=0.3, n_modes=5, nonlinear=False,
-                      coupling="linear")
+    flag = FlagParams(
+        u_star=12.0,
+        m_star=0.67,
+        h_star=0.3,
+        n_modes=5,
+        nonlinear=False,
+        coupling="linear",
+    )
     ell, alpha, beta = 0.4, 0.5, 0.8
-    pair = ElectrodePair(s_minus=0.2, s_plus=0.6,
-                         circuit=StandardCircuit(alpha=alpha, beta=beta))
+    pair = ElectrodePair(
+        s_minus=0.2, s_plus=0.6, circuit=StandardCircuit(alpha=alpha, beta=beta)
+    )
     sysm = FlagSystem(flag, (pair,))
     b = sysm.basis
     chi = b.linear_coupling()[0]
@@ -150,11 +161,17 @@ def test_t18_lineic_vs_per_patch_convention() -> None:
     n, Mc, Cc = 5, flag.added_mass, flag.drag
 
     def per_patch(x):
-        q, qd, vp = x[:n], x[n:2 * n], x[2 * n]
+        q, qd, vp = x[:n], x[n : 2 * n], x[2 * n]
         w = qd @ b.phi + q @ b.dphi
-        F = (b.lam4 * q / flag.u_star**2 + Mc * (2 * b.B @ qd + b.C @ q)
-             + Cc * b.phi @ (b.w * np.abs(w) * w) - ap / flag.u_star * chi * vp)
-        return np.concatenate([qd, -F / (1 + Mc), [-vp / beta - ap / flag.u_star * chi @ qd]])
+        F = (
+            b.lam4 * q / flag.u_star**2
+            + Mc * (2 * b.B @ qd + b.C @ q)
+            + Cc * b.phi @ (b.w * np.abs(w) * w)
+            - ap / flag.u_star * chi * vp
+        )
+        return np.concatenate(
+            [qd, -F / (1 + Mc), [-vp / beta - ap / flag.u_star * chi @ qd]]
+        )
 
     def lineic(x):
         return sysm.rhs(0.0, x)[: 2 * n + 1]

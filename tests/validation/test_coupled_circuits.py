@@ -39,13 +39,16 @@ def test_weak_coupling_power_formula(beta: float) -> None:
     a few percent (spec: 2–3 % at α = 0.1); summing the odd harmonics
     (the same formula at kω) closes it to 0.5 %."""
     alpha = 0.05
-    lc = limit_cycle(FLAG6, [ElectrodePair(circuit=StandardCircuit(alpha=alpha, beta=beta))],
-                     OPTS)
+    lc = limit_cycle(
+        FLAG6, [ElectrodePair(circuit=StandardCircuit(alpha=alpha, beta=beta))], OPTS
+    )
     sol = lc.solution
     th = _harmonics(sol.t, sol.tip_angle, lc.omega)
     k = np.arange(1, len(th) + 1)
     w = k * lc.omega
-    pk = alpha**2 / (2 * 14.5**2) * np.abs(th) ** 2 * w**2 * beta / (1 + (w * beta) ** 2)
+    pk = (
+        alpha**2 / (2 * 14.5**2) * np.abs(th) ** 2 * w**2 * beta / (1 + (w * beta) ** 2)
+    )
     assert pk[0] == pytest.approx(lc.power, rel=0.03)
     assert pk.sum() == pytest.approx(lc.power, rel=5e-3)
 
@@ -69,10 +72,12 @@ def test_weak_coupling_sshi_gain() -> None:
     near = FlagParams(u_star=13.0, m_star=0.67, h_star=0.3, n_modes=6)
     res = {}
     for flag in (near, FLAG6):
-        std = limit_cycle(flag, [ElectrodePair(circuit=StandardCircuit(alpha=alpha, beta=beta))],
-                          OPTS)
-        sshi = limit_cycle(flag, [ElectrodePair(circuit=SSHICircuit(alpha=alpha, beta=beta))],
-                           OPTS)
+        std = limit_cycle(
+            flag, [ElectrodePair(circuit=StandardCircuit(alpha=alpha, beta=beta))], OPTS
+        )
+        sshi = limit_cycle(
+            flag, [ElectrodePair(circuit=SSHICircuit(alpha=alpha, beta=beta))], OPTS
+        )
         assert std.saturated and sshi.saturated
         assert abs(sshi.amplitude / std.amplitude - 1) < 5e-3  # dynamics unchanged
         res[flag.u_star] = (std, sshi)
@@ -83,8 +88,12 @@ def test_weak_coupling_sshi_gain() -> None:
     sol = std.solution
     m = sol.t >= sol.t[-1] - 12.0 / std.frequency
     motion = SampledMotion(t=sol.t[m] - sol.t[m][0], theta=sol.tip_angle[m])
-    p_std = simulate_prescribed(StandardCircuit(alpha=alpha, beta=beta), motion, u_star=14.5)
-    p_sshi = simulate_prescribed(SSHICircuit(alpha=alpha, beta=beta), motion, u_star=14.5)
+    p_std = simulate_prescribed(
+        StandardCircuit(alpha=alpha, beta=beta), motion, u_star=14.5
+    )
+    p_sshi = simulate_prescribed(
+        SSHICircuit(alpha=alpha, beta=beta), motion, u_star=14.5
+    )
     assert std.power == pytest.approx(p_std.power, rel=1e-5)
     assert sshi.power / std.power == pytest.approx(p_sshi.power / p_std.power, rel=0.01)
 
@@ -94,8 +103,11 @@ def test_t16_two_switches_per_period_strong_coupling(kind: str) -> None:
     """T16: under strong coupling (α = 0.5) the chatter guard keeps exactly two
     switches per flapping period, counted over the averaged cycles and over the
     whole log after the transient."""
-    c = (SSHICircuit(alpha=0.5, beta=4.0, q_i=1.9) if kind == "sshi"
-         else SSHIRLCCircuit(alpha=0.5, beta=4.0, q_i=1.9, gamma=180.0))
+    c = (
+        SSHICircuit(alpha=0.5, beta=4.0, q_i=1.9)
+        if kind == "sshi"
+        else SSHIRLCCircuit(alpha=0.5, beta=4.0, q_i=1.9, gamma=180.0)
+    )
     lc = limit_cycle(FLAG6, [ElectrodePair(circuit=c)], SolverOptions())
     assert lc.saturated
     assert lc.switches_per_period == (2.0,)
@@ -119,8 +131,11 @@ def test_without_guard_the_switch_chatters() -> None:
     guard keeps the switches a half period apart."""
     c = SSHICircuit(alpha=0.5, beta=4.0, q_i=1.9, hysteresis=0.0)
     bad = limit_cycle(FLAG6, [ElectrodePair(circuit=c)], SolverOptions(t_max=300))
-    good = limit_cycle(FLAG6, [ElectrodePair(circuit=SSHICircuit(alpha=0.5, beta=4.0))],
-                       SolverOptions(t_max=300))
+    good = limit_cycle(
+        FLAG6,
+        [ElectrodePair(circuit=SSHICircuit(alpha=0.5, beta=4.0))],
+        SolverOptions(t_max=300),
+    )
     half_period = 0.5 / good.frequency
     gaps_bad = np.diff(bad.solution.events[:, 0])
     gaps_good = np.diff(good.solution.events[20:, 0])
@@ -131,12 +146,18 @@ def test_without_guard_the_switch_chatters() -> None:
 def test_two_pairs_with_different_circuits() -> None:
     """Several pairs, each with its own circuit: powers add, balance closes."""
     pairs = [
-        ElectrodePair(s_minus=0.0, s_plus=0.5, circuit=StandardCircuit(alpha=0.3, beta=0.9)),
-        ElectrodePair(s_minus=0.5, s_plus=1.0, circuit=SSHICircuit(alpha=0.3, beta=3.0)),
+        ElectrodePair(
+            s_minus=0.0, s_plus=0.5, circuit=StandardCircuit(alpha=0.3, beta=0.9)
+        ),
+        ElectrodePair(
+            s_minus=0.5, s_plus=1.0, circuit=SSHICircuit(alpha=0.3, beta=3.0)
+        ),
     ]
     lc = limit_cycle(FLAG6, pairs, OPTS)
     assert lc.saturated
     assert lc.power == pytest.approx(sum(lc.power_per_pair), rel=1e-12)
     assert lc.switches_per_period == (0.0, 2.0)
     assert abs(lc.balance_residual) < 0.01
-    assert np.isnan(lc.inversion[0]) and lc.inversion[1] == pytest.approx(0.437475, abs=1e-6)
+    assert np.isnan(lc.inversion[0]) and lc.inversion[1] == pytest.approx(
+        0.437475, abs=1e-6
+    )

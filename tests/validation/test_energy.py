@@ -55,8 +55,12 @@ def test_t5_piezo_energy_balance() -> None:
     integrator carries the dissipation integral, so we reach ~1e-8).
     """
     pairs = (
-        ElectrodePair(s_minus=0.1, s_plus=0.5, circuit=StandardCircuit(alpha=0.5, beta=0.5)),
-        ElectrodePair(s_minus=0.5, s_plus=0.9, circuit=StandardCircuit(alpha=0.5, beta=1.0)),
+        ElectrodePair(
+            s_minus=0.1, s_plus=0.5, circuit=StandardCircuit(alpha=0.5, beta=0.5)
+        ),
+        ElectrodePair(
+            s_minus=0.5, s_plus=0.9, circuit=StandardCircuit(alpha=0.5, beta=1.0)
+        ),
     )
     sysm = FlagSystem(_vacuum(), pairs)
     x0 = sysm.initial_state(0.3)
@@ -93,8 +97,11 @@ def test_energy_identity_along_trajectory(circuit) -> None:
     sl = sysm.slices()
     e = np.array([sysm.energy(x)["total"] for x in sol.x])
     lhs = e - e[0]
-    rhs = (sol.x[:, sl["e_fluid"]][:, 0] - sol.x[:, sl["e_harv"]].sum(1)
-           - sol.x[:, sl["e_switch"]].sum(1))
+    rhs = (
+        sol.x[:, sl["e_fluid"]][:, 0]
+        - sol.x[:, sl["e_harv"]].sum(1)
+        - sol.x[:, sl["e_switch"]].sum(1)
+    )
     scale = np.max(np.abs(sol.x[:, sl["e_fluid"]])) + e[0]
     assert len(sol.events) >= 10 or circuit.kind == "standard"
     assert np.max(np.abs(lhs - rhs)) < 1e-6 * scale
@@ -112,11 +119,16 @@ def test_energy_identity_along_trajectory(circuit) -> None:
 def test_t19_cycle_balance(paper_flag_small, circuit) -> None:
     """T19: ⟨P_fluid→solid⟩ = P_e + ⟨switch losses⟩ over the cycle (1 %), and
     η = 2 P_e/(M* A) (MODEL.md (7.3))."""
-    lc = limit_cycle(paper_flag_small, [ElectrodePair(circuit=circuit)],
-                     SolverOptions(saturation_tol=1e-6))
+    lc = limit_cycle(
+        paper_flag_small,
+        [ElectrodePair(circuit=circuit)],
+        SolverOptions(saturation_tol=1e-6),
+    )
     assert lc.saturated and lc.valid
     assert abs(lc.balance_residual) < 0.01
-    assert lc.efficiency == pytest.approx(2 * lc.power / (0.67 * lc.amplitude), rel=1e-12)
+    assert lc.efficiency == pytest.approx(
+        2 * lc.power / (0.67 * lc.amplitude), rel=1e-12
+    )
     if circuit.kind != "standard":
         assert lc.switch_loss > 0
         assert lc.switches_per_period[0] == 2.0

@@ -32,8 +32,12 @@ def test_t9_pipe_equivalence() -> None:
 
 def test_t10_threshold_independent_of_drag() -> None:
     """T10: the drag is quadratic, so U*_c does not depend on C_d (1e-10)."""
-    a = critical_velocity(FlagParams(u_star=5, m_star=0.67, h_star=0.3, c_d=0.0, n_modes=8))
-    b = critical_velocity(FlagParams(u_star=5, m_star=0.67, h_star=0.3, c_d=2.0, n_modes=8))
+    a = critical_velocity(
+        FlagParams(u_star=5, m_star=0.67, h_star=0.3, c_d=0.0, n_modes=8)
+    )
+    b = critical_velocity(
+        FlagParams(u_star=5, m_star=0.67, h_star=0.3, c_d=2.0, n_modes=8)
+    )
     assert abs(a.u_star_c - b.u_star_c) <= 1e-10 * a.u_star_c
 
 
@@ -46,7 +50,9 @@ def test_paper_point_is_above_threshold() -> None:
     assert th.u_star_c == pytest.approx(12.617, abs=2e-3)
     # piezo coupling with a resistive load barely moves it at α = 0.065
     pair = ElectrodePair(circuit=StandardCircuit(alpha=0.065, beta=0.9))
-    th2 = critical_velocity(FlagParams(u_star=5, m_star=0.67, h_star=0.3, n_modes=10), [pair])
+    th2 = critical_velocity(
+        FlagParams(u_star=5, m_star=0.67, h_star=0.3, n_modes=10), [pair]
+    )
     assert abs(th2.u_star_c - th.u_star_c) < 0.01
 
 
@@ -65,7 +71,9 @@ def test_t11_growth_rate_of_tiny_nonlinear_run() -> None:
     pair = ElectrodePair(circuit=StandardCircuit(alpha=0.065, beta=0.9))
     lin = leading_mode(flag, [pair])
     sysm = FlagSystem(flag, (pair,))
-    sol = simulate(sysm, SolverOptions(dt=0.01, t_max=60.0, t_min=60.0, perturbation=1e-7))
+    sol = simulate(
+        sysm, SolverOptions(dt=0.01, t_max=60.0, t_min=60.0, perturbation=1e-7)
+    )
     y = sol.tip_deflection
     t = sol.t
     # peaks of |y(1,t)| after the initial transient of the stable modes

@@ -46,9 +46,9 @@ def _exact_forces(q, qd, qdd):
     fx, fy = -Fn * yp, Fn * xp
     # virtual work: δy = φ_i, δx = −∫(y'/x')φ_i'  →  ∫f_yφ_i − ∫(y'/x')φ_i'∫_s^1 f_x
     tail_fx = simpson(fx, x=S) - _cumint(fx)
-    reactive = np.array([
-        simpson(fy * phi[i] - (yp / xp) * dphi[i] * tail_fx, x=S) for i in range(N)
-    ])
+    reactive = np.array(
+        [simpson(fy * phi[i] - (yp / xp) * dphi[i] * tail_fx, x=S) for i in range(N)]
+    )
     # bending: ∫ κ δκ, δκ = (φ'/x')' = φ''/x' + φ' y' y''/x'³   (U* = 1)
     dkap = ddphi / xp + dphi * yp * ypp / xp**3
     bending = np.array([simpson(kappa * dkap[i], x=S) for i in range(N)])
@@ -74,8 +74,9 @@ def test_t6_truncation_order() -> None:
     rng = np.random.default_rng(0)
     q0, qd0, qdd0 = (rng.normal(size=N) / np.arange(1, N + 1) ** 2 for _ in range(3))
     # 𝓜 = 1 (M* H* = 4/π), no drag: the reactive term alone
-    flag = FlagParams(u_star=1.0, m_star=4 / np.pi / 0.5, h_star=0.5, c_d=0.0, n_modes=N,
-                      n_quad=200)
+    flag = FlagParams(
+        u_star=1.0, m_star=4 / np.pi / 0.5, h_star=0.5, c_d=0.0, n_modes=N, n_quad=200
+    )
     sysm = FlagSystem(flag)
     eps = [0.2, 0.1, 0.05, 0.025]
     err_cubic = {"reactive": [], "bending": []}

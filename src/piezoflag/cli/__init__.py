@@ -20,7 +20,6 @@ from .._version import __version__
 __all__ = ["main"]
 
 
-
 def _command_modules() -> list[object]:
     mods = [
         importlib.import_module(f"{__name__}.{m.name}")
@@ -37,7 +36,9 @@ def build_parser() -> argparse.ArgumentParser:
         description="Piezoelectric energy-harvesting flags: standard and SSHI "
         "circuits on a weakly nonlinear flutter model.",
     )
-    parser.add_argument("--version", action="version", version=f"piezoflag {__version__}")
+    parser.add_argument(
+        "--version", action="version", version=f"piezoflag {__version__}"
+    )
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     for module in _command_modules():
         module.register(sub)  # type: ignore[attr-defined]

@@ -34,12 +34,22 @@ def add_case_arguments(p: argparse.ArgumentParser, *, circuit: bool = True) -> N
     e.add_argument("--alpha", type=float, help="coupling alpha (default 0.065)")
     e.add_argument("--beta", type=float, help="load tuning beta (default 0.9)")
     if circuit:
-        e.add_argument("--circuit", choices=("standard", "sshi", "sshi-rlc"),
-                       help="output circuit (default standard)")
-        e.add_argument("--q-i", type=float, help="SSHI quality factor Q_i (default 1.9)")
-        e.add_argument("--inversion", type=float, help="SSHI inversion gamma (overrides Q_i)")
-        e.add_argument("--gamma-lc", type=float,
-                       help="Gamma of the resolved switch (sshi-rlc, default 180)")
+        e.add_argument(
+            "--circuit",
+            choices=("standard", "sshi", "sshi-rlc"),
+            help="output circuit (default standard)",
+        )
+        e.add_argument(
+            "--q-i", type=float, help="SSHI quality factor Q_i (default 1.9)"
+        )
+        e.add_argument(
+            "--inversion", type=float, help="SSHI inversion gamma (overrides Q_i)"
+        )
+        e.add_argument(
+            "--gamma-lc",
+            type=float,
+            help="Gamma of the resolved switch (sshi-rlc, default 180)",
+        )
         e.add_argument("--trigger", choices=("theta", "voltage"), help="SSHI trigger")
         e.add_argument("--switch-delay", type=float, help="SSHI detection delay")
         e.add_argument("--lockout", type=float, help="SSHI lock-out time")
@@ -63,8 +73,13 @@ def case_from_args(args: argparse.Namespace) -> Case:
     case = load_case(args.case) if getattr(args, "case", None) else Case()
     flag = case.flag
     fl: dict[str, Any] = {}
-    for opt, name in (("u_star", "u_star"), ("m_star", "m_star"),
-                      ("h_star", "h_star"), ("cd", "c_d"), ("modes", "n_modes")):
+    for opt, name in (
+        ("u_star", "u_star"),
+        ("m_star", "m_star"),
+        ("h_star", "h_star"),
+        ("cd", "c_d"),
+        ("modes", "n_modes"),
+    ):
         val = getattr(args, opt, None)
         if val is not None:
             fl[name] = val
@@ -73,41 +88,66 @@ def case_from_args(args: argparse.Namespace) -> Case:
     if fl:
         flag = dataclasses.replace(flag, **fl)
     pairs = list(case.pairs)
-    base = pairs[0] if pairs else ElectrodePair(circuit=StandardCircuit(alpha=0.065, beta=0.9))
+    base = (
+        pairs[0]
+        if pairs
+        else ElectrodePair(circuit=StandardCircuit(alpha=0.065, beta=0.9))
+    )
     c = base.circuit
     kind = getattr(args, "circuit", None) or c.kind
     ckw: dict[str, Any] = {"alpha": c.alpha, "beta": c.beta}
     if kind != "standard" and isinstance(c, SSHICircuit | SSHIRLCCircuit):
-        ckw.update(q_i=c.q_i, trigger=c.trigger, switch_delay=c.switch_delay,
-                   lockout=c.lockout, hysteresis=c.hysteresis)
+        ckw.update(
+            q_i=c.q_i,
+            trigger=c.trigger,
+            switch_delay=c.switch_delay,
+            lockout=c.lockout,
+            hysteresis=c.hysteresis,
+        )
         if isinstance(c, SSHIRLCCircuit) and kind == "sshi-rlc":
             ckw.update(gamma=c.gamma)
     if kind == "sshi" and isinstance(c, SSHICircuit):
         ckw["inversion"] = c.inversion
-    for opt, name in (("alpha", "alpha"), ("beta", "beta"), ("q_i", "q_i"),
-                      ("trigger", "trigger"), ("switch_delay", "switch_delay"),
-                      ("lockout", "lockout")):
+    for opt, name in (
+        ("alpha", "alpha"),
+        ("beta", "beta"),
+        ("q_i", "q_i"),
+        ("trigger", "trigger"),
+        ("switch_delay", "switch_delay"),
+        ("lockout", "lockout"),
+    ):
         val = getattr(args, opt, None)
         if val is not None:
             if kind == "standard" and name not in ("alpha", "beta"):
-                raise ValueError(f"--{opt.replace('_', '-')} needs --circuit sshi or sshi-rlc.")
+                raise ValueError(
+                    f"--{opt.replace('_', '-')} needs --circuit sshi or sshi-rlc."
+                )
             ckw[name] = val
     if getattr(args, "inversion", None) is not None:
         if kind != "sshi":
-            raise ValueError("--inversion needs --circuit sshi (the resolved switch uses Q_i).")
+            raise ValueError(
+                "--inversion needs --circuit sshi (the resolved switch uses Q_i)."
+            )
         ckw["inversion"] = args.inversion
     if getattr(args, "gamma_lc", None) is not None:
         if kind != "sshi-rlc":
             raise ValueError("--gamma-lc needs --circuit sshi-rlc.")
         ckw["gamma"] = args.gamma_lc
-    cls = {"standard": StandardCircuit, "sshi": SSHICircuit, "sshi-rlc": SSHIRLCCircuit}[kind]
+    cls = {
+        "standard": StandardCircuit,
+        "sshi": SSHICircuit,
+        "sshi-rlc": SSHIRLCCircuit,
+    }[kind]
     circuit = cls(**ckw)
     s0, s1 = base.s_minus, base.s_plus
     segs = base.segments
     if getattr(args, "electrode", None):
         s0, s1 = _parse_electrode(args.electrode)
         segs = None
-    pairs = [ElectrodePair(s_minus=s0, s_plus=s1, circuit=circuit, segments=segs), *pairs[1:]]
+    pairs = [
+        ElectrodePair(s_minus=s0, s_plus=s1, circuit=circuit, segments=segs),
+        *pairs[1:],
+    ]
     return dataclasses.replace(case, flag=flag, pairs=tuple(pairs))
 
 

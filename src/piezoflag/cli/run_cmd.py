@@ -23,8 +23,11 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     add_case_arguments(p)
     p.add_argument("--dt", type=float, help="time step (default 0.01)")
     p.add_argument("--t-max", type=float, help="longest simulated time (default 1500)")
-    p.add_argument("--device", help="SI device TOML ([device] table, as for `convert`): "
-                   "the flag and pair 0 come from it and results are also given in SI")
+    p.add_argument(
+        "--device",
+        help="SI device TOML ([device] table, as for `convert`): "
+        "the flag and pair 0 come from it and results are also given in SI",
+    )
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=run)
 
@@ -37,11 +40,15 @@ def run(args: argparse.Namespace) -> int:
         from .convert_cmd import load_device
 
         device = load_device(args.device)
-        if args.case or any(getattr(args, k) is not None for k in
-                            ("u_star", "m_star", "h_star", "cd", "alpha", "beta")):
-            raise ValueError("--device sets the flag and the load; do not combine it "
-                             "with a case file or --u-star/--m-star/--h-star/--cd/"
-                             "--alpha/--beta.")
+        if args.case or any(
+            getattr(args, k) is not None
+            for k in ("u_star", "m_star", "h_star", "cd", "alpha", "beta")
+        ):
+            raise ValueError(
+                "--device sets the flag and the load; do not combine it "
+                "with a case file or --u-star/--m-star/--h-star/--cd/"
+                "--alpha/--beta."
+            )
         flag = device.flag_params(n_modes=args.modes or 10)
         case = case_from_args(args)
         pair = device.pair(args.circuit or "standard")
@@ -52,8 +59,9 @@ def run(args: argparse.Namespace) -> int:
     if args.dt is not None:
         solver = dataclasses.replace(solver, dt=args.dt)
     if args.t_max is not None:
-        solver = dataclasses.replace(solver, t_max=args.t_max,
-                                     t_min=min(solver.t_min, args.t_max))
+        solver = dataclasses.replace(
+            solver, t_max=args.t_max, t_min=min(solver.t_min, args.t_max)
+        )
     lc = limit_cycle(case.flag, case.pairs, solver)
     d = lc.to_dict()
     si = None
@@ -66,13 +74,24 @@ def run(args: argparse.Namespace) -> int:
     else:
         c = case.pairs[0].circuit
         rows = [
-            ("circuit", c.kind), ("alpha", c.alpha), ("beta", c.beta),
-            ("status", d["status"]), ("saturated", lc.saturated), ("valid", lc.valid),
-            ("blew_up", lc.blew_up), ("amplitude A (peak-to-peak, L)", lc.amplitude),
-            ("frequency f (U/L)", lc.frequency), ("harvested power P_e", lc.power),
-            ("efficiency eta", lc.efficiency), ("switch loss", lc.switch_loss),
-            ("switches per period", ", ".join(f"{x:g}" for x in lc.switches_per_period)),
-            ("power from the fluid", lc.power_fluid), ("  of which drag", lc.power_drag),
+            ("circuit", c.kind),
+            ("alpha", c.alpha),
+            ("beta", c.beta),
+            ("status", d["status"]),
+            ("saturated", lc.saturated),
+            ("valid", lc.valid),
+            ("blew_up", lc.blew_up),
+            ("amplitude A (peak-to-peak, L)", lc.amplitude),
+            ("frequency f (U/L)", lc.frequency),
+            ("harvested power P_e", lc.power),
+            ("efficiency eta", lc.efficiency),
+            ("switch loss", lc.switch_loss),
+            (
+                "switches per period",
+                ", ".join(f"{x:g}" for x in lc.switches_per_period),
+            ),
+            ("power from the fluid", lc.power_fluid),
+            ("  of which drag", lc.power_drag),
             ("energy balance residual", lc.balance_residual),
             ("max tip slope", lc.tip_slope_max),
         ]

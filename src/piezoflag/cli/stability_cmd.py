@@ -28,11 +28,14 @@ def run(args: argparse.Namespace) -> int:
     """Execute ``piezoflag stability``."""
     case = case_from_args(args)
     pairs = case.pairs
-    base = {"m_star": case.flag.m_star, "h_star": case.flag.h_star,
-            "n_modes": case.flag.n_modes,
-            "alpha": pairs[0].circuit.alpha if pairs else 0.0,
-            "beta": pairs[0].circuit.beta if pairs else None,
-            "electrode": [pairs[0].s_minus, pairs[0].s_plus] if pairs else None}
+    base = {
+        "m_star": case.flag.m_star,
+        "h_star": case.flag.h_star,
+        "n_modes": case.flag.n_modes,
+        "alpha": pairs[0].circuit.alpha if pairs else 0.0,
+        "beta": pairs[0].circuit.beta if pairs else None,
+        "electrode": [pairs[0].s_minus, pairs[0].s_plus] if pairs else None,
+    }
     if args.u_star is not None:
         m = leading_mode(case.flag, pairs)
         out = {"u_star": case.flag.u_star, **m.to_dict(), **base}
