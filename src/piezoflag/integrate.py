@@ -177,7 +177,7 @@ def simulate(
     >>> from piezoflag.params import FlagParams
     >>> sysm = FlagSystem(FlagParams(u_star=14.5, m_star=0.67, h_star=0.3, n_modes=4))
     >>> sol = simulate(sysm, SolverOptions(t_max=5.0, t_min=1.0))
-    >>> sol.status.name, sol.t[-1]
+    >>> sol.status.name, float(sol.t[-1])
     ('T_MAX', 5.0)
     """
     opts = options if options is not None else SolverOptions()
