@@ -44,7 +44,7 @@ from .params import (
     StandardCircuit,
 )
 
-__all__ = ["PAPER_FLAG", "Case", "load_case", "parse_case"]
+__all__ = ["PAPER_FLAG", "Case", "load_case", "parse_case", "read_toml"]
 
 #: The seed paper's operating point (MODEL.md Decisions table).
 PAPER_FLAG = FlagParams(u_star=14.5, m_star=0.67, h_star=0.3, c_d=1.8, n_modes=10)
@@ -165,11 +165,23 @@ def load_case(path: str | Path) -> Case:
     ValueError
         If it is not valid TOML or holds invalid parameters.
     """
+    return parse_case(read_toml(path, "case"), str(path))
+
+
+def read_toml(path: str | Path, what: str = "case") -> dict[str, Any]:
+    """Parse a TOML file with clear errors (missing file, malformed TOML).
+
+    Parameters
+    ----------
+    path
+        File to read.
+    what
+        What the file is, for the messages ("case", "device", ...).
+    """
     p = Path(path)
     if not p.is_file():
-        raise FileNotFoundError(f"case file {str(p)!r} does not exist.")
+        raise FileNotFoundError(f"{what} file {str(p)!r} does not exist.")
     try:
-        data = tomllib.loads(p.read_text(encoding="utf-8"))
+        return tomllib.loads(p.read_text(encoding="utf-8"))
     except tomllib.TOMLDecodeError as exc:
         raise ValueError(f"{p}: malformed TOML: {exc}") from None
-    return parse_case(data, str(p))

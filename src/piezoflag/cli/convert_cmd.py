@@ -3,9 +3,9 @@
 from __future__ import annotations
 
 import argparse
-import tomllib
 from pathlib import Path
 
+from ..case import read_toml
 from ..units import Device
 from ._common import print_json, print_table
 
@@ -29,12 +29,7 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
 def load_device(path: str | Path) -> Device:
     """Read a :class:`Device` from the ``[device]`` table of a TOML file."""
     p = Path(path)
-    if not p.is_file():
-        raise FileNotFoundError(f"device file {str(p)!r} does not exist.")
-    try:
-        data = tomllib.loads(p.read_text(encoding="utf-8"))
-    except tomllib.TOMLDecodeError as exc:
-        raise ValueError(f"{p}: malformed TOML: {exc}") from None
+    data = read_toml(p, "device")
     tab = data.get("device", data)
     allowed = set(Device.__dataclass_fields__)
     unknown = set(tab) - allowed
