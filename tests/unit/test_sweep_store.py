@@ -1,0 +1,231 @@
+"""Sweep results and their store: layout, metadata, resume, refusal, export.
+
+Small, fast cases (N = 4 modes, dt = 0.02, saturation_tol = 1e-4); every
+comparison of results is exact (bit for bit), since every point is a
+deterministic function of the sweep description.
+"""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+import xarray as xr
+import zarr
+
+from piezoflag.cli import main
+from piezoflag.params import ElectrodePair, FlagParams, SolverOptions, StandardCircuit
+from piezoflag.sweep import open_store, sweep
+from piezoflag.sweep_store import BOOKKEEPING_VARS
+
+FLAG = FlagParams(u_star=14.5, m_star=0.67, h_star=0.3, n_modes=4)
+PAIRS = (ElectrodePair(circuit=StandardCircuit(alpha=0.065, beta=1.0)),)
+OPTS = SolverOptions(dt=0.02, t_max=300.0, saturation_tol=1e-4)
+AXES = {"u_star": [14.0, 14.5], "beta": [0.3, 0.9, 3.0], "chain_length": 2}
+
+CASE_TOML = """
+[flag]
+u_star = 14.5
+m_star = 0.67
+h_star = 0.3
+n_modes = 4
+[[pairs]]
+alpha = 0.065
+beta = 1.0
+[solver]
+dt = 0.02
+t_max = 300.0
+saturation_tol = 1e-4
+[sweep]
+u_star = [14.0, 14.5]
+beta = [0.3, 0.9, 3.0]
+chain_length = 2
+"""
+
+
+def assert_same_results(a: xr.Dataset, b: xr.Dataset) -> None:
+    """Every non-bookkeeping variable equal bit for bit (NaN == NaN)."""
+    assert set(a.data_vars) == set(b.data_vars)
+    for v in a.data_vars:
+        if v in BOOKKEEPING_VARS:
+            continue
+        x, y = a[v].values, b[v].values
+        if x.dtype.kind == "f":
+            assert np.array_equal(x, y, equal_nan=True), v
+        else:
+            assert np.array_equal(x, y), v
+    for c in a.coords:
+        assert np.array_equal(a[c].values, b[c].values), c
+
+
+@pytest.fixture(scope="module")
+def reference() -> xr.Dataset:
+    return sweep((FLAG, PAIRS, OPTS), workers=1, progress=False, **AXES)
+
+
+def test_dataset_layout_and_metadata(reference):
+    ds = reference
+    assert ds.efficiency.dims == ("u_star", "beta")
+    assert ds.power_per_pair.dims == ("u_star", "beta", "pair")
+    for v in (
+        "amplitude",
+        "frequency",
+        "power",
+        "efficiency",
+        "switch_loss",
+        "power_fluid",
+        "balance_residual",
+        "saturated",
+        "valid",
+        "blew_up",
+        "status",
+    ):
+        assert v in ds
+    assert ds.done.all() and (ds.compute_count == 1).all()
+    assert ds.saturated.all() and (ds.status == "SATURATED").all()
+    params = json.loads(ds.attrs["parameters"])
+    assert params["m_star"] == 0.67 and params["u_star"] is None  # swept
+    assert params["pairs"][0]["beta"] is None and params["pairs"][0]["alpha"] == 0.065
+    assert json.loads(ds.attrs["solver"])["dt"] == 0.02
+    assert "efficiency" in json.loads(ds.attrs["conventions"])
+    assert ds.attrs["piezoflag_version"]
+    assert json.loads(ds.attrs["swept"]) == ["u_star", "beta"]
+
+
+def test_process_pool_equals_serial(reference):
+    ds = sweep((FLAG, PAIRS, OPTS), workers=2, progress=False, **AXES)
+    assert_same_results(reference, ds)
+
+
+def test_store_written_resumed_and_readable(tmp_path, reference):
+    path = tmp_path / "s.zarr"
+    ds = sweep((FLAG, PAIRS, OPTS), store=path, workers=1, progress=False, **AXES)
+    assert_same_results(reference, ds)
+    # the store is self-describing: xarray opens it on its own
+    raw = xr.open_zarr(path, consolidated=False)
+    assert raw.efficiency.dims == ("u_star", "beta")
+    assert "piezoflag" in raw.attrs
+    # complete store: rerun computes nothing
+    again = sweep((FLAG, PAIRS, OPTS), store=path, workers=1, progress=False, **AXES)
+    assert (again.compute_count == 1).all() and (again.run == 1).all()
+    assert_same_results(reference, open_store(path))
+
+
+def test_partial_store_resumes_only_missing_points(tmp_path, reference):
+    path = tmp_path / "s.zarr"
+    sweep((FLAG, PAIRS, OPTS), store=path, workers=1, progress=False, **AXES)
+    # forget three points as a crash would: done flag back to False
+    g = zarr.open_group(str(path), mode="r+")
+    done = g["done"][...]
+    lost = [(0, 1), (0, 2), (1, 2)]
+    for i in lost:
+        done[i] = False
+    g["done"][...] = done
+    ds = sweep((FLAG, PAIRS, OPTS), store=path, workers=2, progress=False, **AXES)
+    assert_same_results(reference, ds)
+    run = ds.run.values
+    assert all(run[i] == 2 for i in lost)
+    assert int((run == 2).sum()) == len(lost)
+
+
+def test_incompatible_store_refused_then_overwritten(tmp_path):
+    path = tmp_path / "s.zarr"
+    sweep((FLAG, PAIRS, OPTS), store=path, workers=1, progress=False, beta=[0.9])
+    other = FlagParams(u_star=14.5, m_star=0.5, h_star=0.3, n_modes=4)
+    with pytest.raises(
+        ValueError,
+        match=r"other settings.*m_star: 0\.67 \(store\) vs "
+        r"0\.5 \(requested\).*--overwrite",
+    ):
+        sweep((other, PAIRS, OPTS), store=path, workers=1, progress=False, beta=[0.9])
+    with pytest.raises(ValueError, match="sweep"):
+        sweep(
+            (FLAG, PAIRS, OPTS), store=path, workers=1, progress=False, beta=[0.9, 1.0]
+        )
+    ds = sweep(
+        (other, PAIRS, OPTS),
+        store=path,
+        workers=1,
+        progress=False,
+        beta=[0.9],
+        overwrite=True,
+    )
+    assert json.loads(ds.attrs["parameters"])["m_star"] == 0.5
+
+
+def test_store_from_other_version_refused(tmp_path):
+    path = tmp_path / "s.zarr"
+    sweep((FLAG, PAIRS, OPTS), store=path, workers=1, progress=False, beta=[0.9])
+    g = zarr.open_group(str(path), mode="r+")
+    meta = dict(g.attrs["piezoflag"])
+    meta["version"] = "0.0.1"
+    g.attrs["piezoflag"] = meta
+    with pytest.raises(ValueError, match=r"made by piezoflag '0\.0\.1'"):
+        sweep((FLAG, PAIRS, OPTS), store=path, workers=1, progress=False, beta=[0.9])
+
+
+def test_foreign_directory_never_deleted(tmp_path):
+    path = tmp_path / "data"
+    path.mkdir()
+    (path / "keep.txt").write_text("precious")
+    with pytest.raises(ValueError, match="not a piezoflag sweep store"):
+        sweep(
+            (FLAG, PAIRS, OPTS),
+            store=path,
+            workers=1,
+            progress=False,
+            beta=[0.9],
+            overwrite=True,
+        )
+    assert (path / "keep.txt").exists()
+
+
+def test_failed_points_recorded_and_sweep_carries_on():
+    # t_max = 50 cannot saturate from the initial perturbation: T_MAX
+    ds = sweep(
+        (FLAG, PAIRS, OPTS),
+        workers=1,
+        progress=False,
+        **{"solver.t_max": [50.0, 300.0], "beta": [0.9]},
+    )
+    assert list(ds.status.values[:, 0]) == ["T_MAX", "SATURATED"]
+    assert not bool(ds.saturated[0, 0]) and bool(ds.saturated[1, 0])
+    assert ds.done.all()
+
+
+def test_cli_sweep_export_and_errors(tmp_path, capsys, reference):
+    case = tmp_path / "case.toml"
+    case.write_text(CASE_TOML)
+    store = tmp_path / "c.zarr"
+    assert (
+        main(["sweep", str(case), "--store", str(store), "--workers", "1", "--quiet"])
+        == 0
+    )
+    out = capsys.readouterr().out
+    assert "6 done, 0 failed" in out and "best efficiency" in out
+    nc, csv = tmp_path / "c.nc", tmp_path / "c.csv"
+    assert main(["export", str(store), "--netcdf", str(nc), "--csv", str(csv)]) == 0
+    back = xr.open_dataset(nc)
+    assert np.array_equal(back.efficiency.values, reference.efficiency.values)
+    assert json.loads(back.attrs["parameters"])["m_star"] == 0.67
+    import pandas as pd
+
+    df = pd.read_csv(csv, comment="#")
+    assert len(df) == 6 and "power_per_pair_0" in df and "beta" in df
+    np.testing.assert_array_equal(
+        df.sort_values(["u_star", "beta"]).efficiency.values,
+        reference.efficiency.values.ravel(),
+    )
+    # bad input: one clear line, exit code 2
+    bad = tmp_path / "bad.toml"
+    bad.write_text(CASE_TOML.replace("beta = [0.3, 0.9, 3.0]", "beta = [0.3, -1.0]"))
+    assert (
+        main(["sweep", str(bad), "--store", str(tmp_path / "b.zarr"), "--quiet"]) == 2
+    )
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "beta=-1.0" in err[0] and "beta must be in" in err[0]
+    assert main(["export", str(tmp_path / "nope.zarr"), "--csv", str(csv)]) == 2
+    assert "does not exist" in capsys.readouterr().err
+    assert main(["export", str(store)]) == 2
+    assert "--netcdf" in capsys.readouterr().err
