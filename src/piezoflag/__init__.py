@@ -11,6 +11,13 @@ from .case import PAPER_FLAG as PAPER_FLAG
 from .case import Case as Case
 from .case import load_case as load_case
 from .case import parse_case as parse_case
+from .circuits import SampledMotion as SampledMotion
+from .circuits import SineMotion as SineMotion
+from .circuits import p_sshi as p_sshi
+from .circuits import p_standard as p_standard
+from .circuits import sshi_max_power_ratio as sshi_max_power_ratio
+from .circuits import sshi_optimum as sshi_optimum
+from .circuits import sshi_power_ratio as sshi_power_ratio
 from .errors import IntegrationError as IntegrationError
 from .errors import PiezoflagError as PiezoflagError
 from .galerkin import GalerkinBasis as GalerkinBasis
@@ -32,11 +39,17 @@ from .params import SSHIRLCCircuit as SSHIRLCCircuit
 from .params import StandardCircuit as StandardCircuit
 from .params import inversion_from_q_i as inversion_from_q_i
 from .params import q_i_from_inversion as q_i_from_inversion
+from .prescribed import PrescribedResult as PrescribedResult
+from .prescribed import simulate_prescribed as simulate_prescribed
 from .stability import LinearMode as LinearMode
 from .stability import StabilityThreshold as StabilityThreshold
 from .stability import critical_velocity as critical_velocity
 from .stability import eigenvalues as eigenvalues
 from .stability import leading_mode as leading_mode
+from .sweep import OptimumResult as OptimumResult
+from .sweep import open_store as open_store
+from .sweep import optimize as optimize
+from .sweep import sweep as sweep
 from .system import FlagSystem as FlagSystem
 from .units import TABLE2 as TABLE2
 from .units import Device as Device
@@ -55,9 +68,13 @@ __all__ = [
     "IntegrationError",
     "LimitCycle",
     "LinearMode",
+    "OptimumResult",
     "PiezoflagError",
+    "PrescribedResult",
     "SSHICircuit",
     "SSHIRLCCircuit",
+    "SampledMotion",
+    "SineMotion",
     "Solution",
     "SolverOptions",
     "StabilityThreshold",
@@ -74,8 +91,17 @@ __all__ = [
     "limit_cycle",
     "load_case",
     "mode_shapes",
+    "open_store",
+    "optimize",
+    "p_sshi",
+    "p_standard",
     "parse_case",
     "q_i_from_inversion",
     "simulate",
+    "simulate_prescribed",
+    "sshi_max_power_ratio",
+    "sshi_optimum",
+    "sshi_power_ratio",
+    "sweep",
     "to_si",
 ]
