@@ -21,8 +21,9 @@ pair unless stated):
         relative SSHI gain.
 ``5``   SSHI η(β) for several Q_i at α = 0.25, Γ = 180; η_max and β_opt(Q_i).
 
-The β scans here are small continuation chains; they will move onto
-:func:`piezoflag.sweep.sweep` once that engine is available.
+The β scans and optimal loads use :func:`piezoflag.sweep.optimize` (seed
+sweep + bounded search on ln β); the electrode optimum uses
+:func:`piezoflag.electrode.optimize_electrode`.
 """
 
 from __future__ import annotations
@@ -30,20 +31,14 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
-import multiprocessing as mp
-import os
 import time
 from collections.abc import Callable, Sequence
-from concurrent.futures import ProcessPoolExecutor
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
-from scipy.optimize import minimize_scalar
 
 from ._version import __version__
-from .case import PAPER_FLAG
 from .circuits import p_sshi, p_standard
 from .electrode import (
     ElectrodePrediction,
@@ -51,10 +46,31 @@ from .electrode import (
     optimize_electrode,
     predict_electrode,
 )
-from .limit_cycle import CONVENTIONS, LimitCycle, limit_cycle, params_dict
+from .figures_common import (
+    _KEYS,
+    ALPHA_EXP,
+    BETA_OPEN,
+    FULL,
+    GAMMA_LC,
+    Q_I,
+    QUICK,
+    Resolution,
+    _attrs,
+    _flag,
+    _full_pair,
+    _options,
+    _pmap,
+    _records_to_vars,
+    _seed_records,
+    _window,
+    _xr,
+    optimum_over_beta,
+    spectral_fraction,
+    summarize,
+)
+from .limit_cycle import LimitCycle, limit_cycle, params_dict
 from .params import (
     Circuit,
-    ElectrodePair,
     FlagParams,
     SolverOptions,
     SSHICircuit,
@@ -67,7 +83,6 @@ __all__ = [
     "FULL",
     "QUICK",
     "Resolution",
-    "beta_scan",
     "figure_1d",
     "figure_2",
     "figure_3",
@@ -75,311 +90,10 @@ __all__ = [
     "figure_5",
     "load_figure_data",
     "make_figure",
-    "optimal_beta",
+    "optimum_over_beta",
     "spectral_fraction",
     "summarize",
 ]
-
-#: Paper values ([SSHI16] §2.2, §3): α of the experiment, Q_i, Γ.
-ALPHA_EXP, Q_I, GAMMA_LC = 0.065, 1.9, 180.0
-#: "Open circuit" load of Fig. 1(d).
-BETA_OPEN = 1.0e4
-
-
-@dataclass(frozen=True, kw_only=True)
-class Resolution:
-    """Grid and solver preset of the figures.
-
-    Attributes
-    ----------
-    name
-        ``"quick"`` (CI) or ``"full"`` (publication).
-    n_modes
-        Galerkin modes N. Both presets keep N = 10: at α = 0.5 the SSHI cycle
-        does not saturate with N = 6 or 8 (measured: T_MAX at t = 1500, η 11 %
-        off), so a smaller N would be slower *and* wrong.
-    t_max
-        Longest run of one point.
-    n_beta_fig2, n_beta_fig5
-        Points of the β grids.
-    alphas_fig4, q_values_fig5
-        α grid of Fig. 4 and Q_i values of Fig. 5.
-    electrode_grid, electrode_step, electrode_maxfev
-        :func:`~piezoflag.electrode.optimize_electrode` settings.
-    beta_xatol
-        Tolerance on ln β of the optimal-load searches.
-    jobs
-        Worker processes (``None``: all cores).
-    """
-
-    name: str
-    n_modes: int = 10
-    t_max: float = 1500.0
-    n_beta_fig2: int = 31
-    n_beta_fig5: int = 24
-    alphas_fig4: tuple[float, ...] = (0.05, 0.1, 0.2, 0.3, 0.4, 0.5)
-    q_values_fig5: tuple[float, ...] = (0.5, 1.0, 1.9, 3.0, 5.0, 10.0)
-    electrode_grid: str = "full"
-    electrode_step: float = 0.1
-    electrode_maxfev: int = 60
-    beta_xatol: float = 0.01
-    jobs: int | None = None
-
-    def to_dict(self) -> dict[str, Any]:
-        """JSON-ready description."""
-        return dataclasses.asdict(self)
-
-
-FULL = Resolution(name="full")
-QUICK = Resolution(
-    name="quick",
-    t_max=800.0,
-    n_beta_fig2=9,
-    n_beta_fig5=7,
-    alphas_fig4=(0.05, 0.25, 0.5),
-    q_values_fig5=(1.0, 1.9, 5.0),
-    electrode_grid="predictor",
-    electrode_maxfev=14,
-    beta_xatol=0.04,
-)
-
-
-def _flag(res: Resolution) -> FlagParams:
-    return dataclasses.replace(PAPER_FLAG, n_modes=res.n_modes)
-
-
-def _options(res: Resolution) -> SolverOptions:
-    return SolverOptions(t_max=res.t_max)
-
-
-# ---------------------------------------------------------------------------
-# Point metrics
-# ---------------------------------------------------------------------------
-
-
-def _window(lc: LimitCycle, n_cycles: int | None = None) -> tuple[np.ndarray, int]:
-    """Boolean mask of the samples in the last whole cycles, and their number."""
-    sol = lc.solution
-    cyc = sol.cycles
-    k = n_cycles if n_cycles is not None else sol.options.average_cycles
-    k = min(k, len(cyc) - 2)
-    if k < 1:
-        return np.zeros(sol.t.shape, bool), 0
-    return (sol.t >= cyc[-1 - k, 0]) & (sol.t <= cyc[-1, 0]), k
-
-
-def spectral_fraction(
-    lc: LimitCycle, *, signal: str = "theta", above: float = 3.0
-) -> float:
-    """Fraction of the signal's energy above ``above`` × the flapping frequency.
-
-    The signal (``"theta"`` = θ(L, t) or ``"theta_dot"`` = θ̇(L, t)) is taken
-    over whole final cycles, so the harmonics n f fall on FFT bins; the
-    fraction Σ_{f > above·f₀}|X|² / Σ_{f > 0}|X|² excludes the harmonic at
-    exactly ``above`` f₀ (for 3: from the 4th harmonic up). Used for claim C4
-    (high-frequency content near the switches).
-
-    Returns
-    -------
-    float
-        In [0, 1]; NaN if fewer than one whole cycle was recorded.
-    """
-    win, k = _window(lc)
-    if k < 1:
-        return math.nan
-    sig = lc.solution.tip_angle if signal == "theta" else lc.solution.tip_angle_rate
-    x = sig[win] - np.mean(sig[win])
-    spec = np.abs(np.fft.rfft(x)) ** 2
-    idx = np.arange(spec.size)
-    total = spec[1:].sum()
-    return float(spec[idx > above * k + 0.5].sum() / total) if total > 0 else math.nan
-
-
-def summarize(lc: LimitCycle) -> dict[str, float]:
-    """Scalar metrics and flags of one run (floats; flags as 0/1)."""
-    return {
-        "amplitude": lc.amplitude,
-        "frequency": lc.frequency,
-        "efficiency": lc.efficiency,
-        "power": lc.power,
-        "switch_loss": lc.switch_loss,
-        "power_fluid": lc.power_fluid,
-        "tip_slope_max": lc.tip_slope_max,
-        "hf_theta": spectral_fraction(lc, signal="theta"),
-        "hf_theta_dot": spectral_fraction(lc, signal="theta_dot"),
-        "valid": float(lc.valid and not lc.blew_up and lc.fluttering),
-        "saturated": float(lc.saturated),
-        "blew_up": float(lc.blew_up),
-    }
-
-
-def _full_pair(circuit: Circuit) -> tuple[ElectrodePair, ...]:
-    return (ElectrodePair(s_minus=0.0, s_plus=1.0, circuit=circuit),)
-
-
-def beta_scan(
-    flag: FlagParams,
-    circuit: Circuit,
-    betas: Sequence[float],
-    options: SolverOptions | None = None,
-    *,
-    x0: np.ndarray | None = None,
-) -> tuple[list[dict[str, float]], np.ndarray | None]:
-    """η(β) along one continuation chain (one full-length pair).
-
-    Each point starts from the previous point's final state; after a blow-up
-    the next point restarts from the small perturbation.
-
-    Returns
-    -------
-    records : list of dict
-        :func:`summarize` of every point, in the order of ``betas``.
-    x_end : ndarray or None
-        Final state of the last good point.
-    """
-    out = []
-    for b in betas:
-        lc = limit_cycle(
-            flag,
-            _full_pair(dataclasses.replace(circuit, beta=float(b))),
-            options,
-            x0=x0,
-        )
-        rec = summarize(lc)
-        rec["beta"] = float(b)
-        out.append(rec)
-        x0 = lc.solution.x_end if rec["valid"] else None
-    return out, x0
-
-
-def optimal_beta(
-    flag: FlagParams,
-    circuit: Circuit,
-    bounds: tuple[float, float],
-    options: SolverOptions | None = None,
-    *,
-    x0: np.ndarray | None = None,
-    xatol: float = 0.01,
-) -> dict[str, float]:
-    """Load β maximising η of one full-length pair (bounded Brent on ln β).
-
-    Invalid runs count as η = 0. ``xatol`` is the tolerance on ln β.
-
-    Returns
-    -------
-    dict
-        :func:`summarize` at the optimum plus ``beta`` and ``n_evaluations``.
-    """
-    state = {"x0": x0, "n": 0}
-    seen: dict[float, dict[str, float]] = {}
-
-    def f(lb: float) -> float:
-        b = math.exp(lb)
-        lc = limit_cycle(
-            flag,
-            _full_pair(dataclasses.replace(circuit, beta=b)),
-            options,
-            x0=state["x0"],
-        )
-        state["n"] += 1
-        rec = summarize(lc)
-        rec["beta"] = b
-        seen[lb] = rec
-        if rec["valid"]:
-            state["x0"] = lc.solution.x_end
-            return -rec["efficiency"]
-        return 0.0
-
-    r = minimize_scalar(
-        f,
-        bounds=(math.log(bounds[0]), math.log(bounds[1])),
-        method="bounded",
-        options={"xatol": xatol},
-    )
-    good = [v for v in seen.values() if v["valid"]]
-    best = max(good, key=lambda v: v["efficiency"]) if good else seen[float(r.x)]
-    return {**best, "n_evaluations": float(state["n"])}
-
-
-def _refine_from_scan(
-    flag: FlagParams,
-    circuit: Circuit,
-    recs: list[dict[str, float]],
-    options: SolverOptions,
-    xatol: float,
-    x0: np.ndarray | None,
-) -> dict[str, float]:
-    """Optimal β bracketed by the neighbours of the best valid grid point."""
-    eta = np.array([r["efficiency"] if r["valid"] else -np.inf for r in recs])
-    k = int(np.argmax(eta))
-    b = [r["beta"] for r in recs]
-    lo = b[max(k - 1, 0)] if k > 0 else b[0] / 2
-    hi = b[min(k + 1, len(b) - 1)] if k < len(b) - 1 else b[-1] * 2
-    return optimal_beta(flag, circuit, (lo, hi), options, x0=x0, xatol=xatol)
-
-
-# ---------------------------------------------------------------------------
-# Parallel map and dataset helpers
-# ---------------------------------------------------------------------------
-
-
-def _pmap(
-    fn: Callable[..., Any], tasks: list[tuple[Any, ...]], jobs: int | None
-) -> list[Any]:
-    """Run ``fn(*task)`` for every task, in worker processes when useful."""
-    n = jobs if jobs is not None else (os.cpu_count() or 1)
-    n = min(n, len(tasks))
-    if n <= 1:
-        return [fn(*t) for t in tasks]
-    ctx = mp.get_context("fork") if "fork" in mp.get_all_start_methods() else None
-    with ProcessPoolExecutor(max_workers=n, mp_context=ctx) as pool:
-        futs = [pool.submit(fn, *t) for t in tasks]
-        return [f.result() for f in futs]
-
-
-def _attrs(
-    name: str, title: str, res: Resolution, params: dict[str, Any], t0: float
-) -> dict[str, Any]:
-    return {
-        "figure": name,
-        "title": title,
-        "source": "Pineirua, Michelin, Vasic & Doare, Smart Mater. Struct. 25 "
-        "085004 (2016) [SSHI16]",
-        "resolution": json.dumps(res.to_dict()),
-        "parameters": json.dumps(params),
-        "conventions": json.dumps(CONVENTIONS),
-        "piezoflag_version": __version__,
-        "compute_seconds": round(time.perf_counter() - t0, 2),
-        "validity_note": "valid=0 marks runs beyond the cubic model's range "
-        "(tip slope > 0.8 or A > 1), blow-ups and non-fluttering runs",
-    }
-
-
-def _records_to_vars(
-    recs: list[list[dict[str, float]]], dims: tuple[str, str], keys: Sequence[str]
-) -> dict[str, Any]:
-    return {k: (dims, np.array([[r[k] for r in row] for row in recs])) for k in keys}
-
-
-_KEYS = (
-    "efficiency",
-    "amplitude",
-    "frequency",
-    "power",
-    "switch_loss",
-    "tip_slope_max",
-    "hf_theta",
-    "hf_theta_dot",
-    "valid",
-    "saturated",
-    "blew_up",
-)
-
-
-def _xr() -> Any:
-    import xarray as xr
-
-    return xr
 
 
 # ---------------------------------------------------------------------------
@@ -474,17 +188,6 @@ def figure_1d(res: Resolution = FULL) -> Any:
 # ---------------------------------------------------------------------------
 
 
-def _task_scan(
-    flag: FlagParams,
-    circuit: Circuit,
-    betas: Sequence[float],
-    options: SolverOptions,
-    xatol: float,
-) -> tuple[list[dict[str, float]], dict[str, float]]:
-    recs, x_end = beta_scan(flag, circuit, betas, options)
-    return recs, _refine_from_scan(flag, circuit, recs, options, xatol, x_end)
-
-
 def _uncoupled(flag: FlagParams, options: SolverOptions) -> LimitCycle:
     return limit_cycle(flag, (), options)
 
@@ -512,18 +215,28 @@ def figure_2(res: Resolution = FULL) -> Any:
     """
     t0 = time.perf_counter()
     flag, opts = _flag(res), _options(res)
-    betas = np.geomspace(0.1, 30.0, res.n_beta_fig2)
     circs = {
         "standard": StandardCircuit(alpha=ALPHA_EXP, beta=1.0),
         "sshi": SSHICircuit(alpha=ALPHA_EXP, beta=1.0, q_i=Q_I),
         "sshi_rlc": SSHIRLCCircuit(alpha=ALPHA_EXP, beta=1.0, q_i=Q_I, gamma=GAMMA_LC),
     }
-    tasks = [(flag, c, betas, opts, res.beta_xatol) for c in circs.values()]
-    out = _pmap(_task_scan, tasks, res.jobs)
+    out = []
+    for c in circs.values():
+        best, seed = optimum_over_beta(
+            flag,
+            c,
+            (0.1, 30.0),
+            opts,
+            n_seed=res.n_beta_fig2,
+            xatol=res.beta_xatol,
+            workers=res.jobs,
+        )
+        out.append((_seed_records(seed), best))
     pred = predict_electrode(flag, circs["standard"], base=_uncoupled(flag, opts))
     fine = np.geomspace(0.1, 30.0, 200)
     xr = _xr()
     data = _records_to_vars([o[0] for o in out], ("circuit", "beta"), _KEYS)
+    betas = np.array([r["beta"] for r in out[0][0]])
     for k in ("beta", "efficiency", "amplitude", "frequency", "valid"):
         data[f"opt_{k}"] = ("circuit", np.array([o[1][k] for o in out]))
     data["weak_efficiency"] = (
@@ -620,15 +333,15 @@ def _task_fig4(
 ) -> dict[str, dict[str, float]]:
     opts = _options(res)
     pred = predict_electrode(flag, circuit, base=base)
-    x0 = np.zeros(2 * flag.n_modes + 6)
-    x0[: 2 * flag.n_modes] = base.solution.x_end[: 2 * flag.n_modes]
-    full = optimal_beta(
+    # workers=1: this task already runs in a worker process
+    full, _ = optimum_over_beta(
         flag,
         circuit,
         (pred.beta / 3.0, pred.beta * 3.0),
         opts,
-        x0=x0,
+        n_seed=3,
         xatol=res.beta_xatol,
+        workers=1,
     )
     full.update(s_minus=0.0, s_plus=1.0)
     opt = optimize_electrode(
@@ -726,18 +439,27 @@ def figure_5(res: Resolution = FULL) -> Any:
     t0 = time.perf_counter()
     flag, opts = _flag(res), _options(res)
     alpha = 0.25
-    betas = np.geomspace(0.3, 60.0, res.n_beta_fig5)
     circs = [
         SSHIRLCCircuit(alpha=alpha, beta=1.0, q_i=q, gamma=GAMMA_LC)
         for q in res.q_values_fig5
     ]
-    out = _pmap(
-        _task_scan, [(flag, c, betas, opts, res.beta_xatol) for c in circs], res.jobs
-    )
+    out = []
+    for c in circs:
+        best, seed = optimum_over_beta(
+            flag,
+            c,
+            (0.3, 60.0),
+            opts,
+            n_seed=res.n_beta_fig5,
+            xatol=res.beta_xatol,
+            workers=res.jobs,
+        )
+        out.append((_seed_records(seed), best))
     base = _uncoupled(flag, opts)
     pred = predict_electrode(flag, circs[0], base=base)
     xr = _xr()
     data = _records_to_vars([o[0] for o in out], ("q_i", "beta"), _KEYS)
+    betas = np.array([r["beta"] for r in out[0][0]])
     for k in ("beta", "efficiency", "amplitude", "frequency", "valid"):
         data[f"opt_{k}"] = ("q_i", np.array([o[1][k] for o in out]))
     data["weak_beta_opt"] = (

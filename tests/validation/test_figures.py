@@ -1,0 +1,126 @@
+"""Every figure of the seed paper in --quick mode, pinned numbers, claims report.
+
+One module-scoped fixture runs ``piezoflag figure NAME --quick`` for every
+figure (the CLI path users take) into one directory; ``reproduce --quick
+--reuse`` then rebuilds the report from those files, so each figure is
+computed once (about 4–5 min on 2 cores in total). The pinned numbers were
+measured with this code at the QUICK preset (N = 10, Δt = 0.01); the
+tolerances are stated per test. The runs are deterministic (no random
+numbers; fixed-step RK4), so the tolerances cover only platform round-off,
+tolerance-driven stopping (saturation_tol = 1e-5) and the optimiser's own
+resolution.
+"""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from piezoflag.cli import main
+from piezoflag.figures import FIGURES, load_figure_data
+
+pytestmark = pytest.mark.slow
+
+
+@pytest.fixture(scope="module")
+def quick_dir(tmp_path_factory):
+    out = tmp_path_factory.mktemp("figures_quick")
+    for name in FIGURES:
+        assert main(["figure", name, "--quick", "--out", str(out)]) == 0
+    return out
+
+
+@pytest.mark.parametrize("name", list(FIGURES))
+def test_figure_files_and_metadata(quick_dir, name):
+    """PNG, PDF and netCDF exist; the data describe themselves."""
+    for ext in ("png", "pdf", "nc"):
+        f = quick_dir / f"fig{name}.{ext}"
+        assert f.is_file() and f.stat().st_size > 1000, f
+    ds = load_figure_data(quick_dir / f"fig{name}.nc")
+    for key in ("parameters", "conventions", "piezoflag_version", "resolution"):
+        assert key in ds.attrs
+    assert json.loads(ds.attrs["resolution"])["name"] == "quick"
+    params = json.loads(ds.attrs["parameters"])
+    assert params["flag"]["u_star"] == 14.5 and params["flag"]["m_star"] == 0.67
+    assert params["flag"]["h_star"] == 0.3 and params["flag"]["c_d"] == 1.8
+    assert "valid" in ds and "saturated" in ds
+
+
+def test_fig2_optima(quick_dir):
+    """Fig. 2 (α = 0.065, Q_i = 1.9, Γ = 180), quick grid + Brent refinement.
+
+    Measured: standard β_opt = 0.885, η_max = 1.577e-5; resolved SSHI
+    β_opt = 3.03, η_max = 2.778e-5; ratio 1.761. Tolerances: β_opt ±8 % (the
+    quick Brent tolerance is 0.04 in ln β and η is flat at the optimum),
+    η_max ±1 % (second order in the β error), ratio ±1.5 %.
+    """
+    ds = load_figure_data(quick_dir / "fig2.nc")
+    b = ds.opt_beta.sel(circuit=["standard", "sshi_rlc"]).values
+    e = ds.opt_efficiency.sel(circuit=["standard", "sshi_rlc"]).values
+    assert abs(b[0] / 0.885 - 1) < 0.08 and abs(b[1] / 3.03 - 1) < 0.08
+    assert abs(e[0] / 1.577e-5 - 1) < 0.01 and abs(e[1] / 2.778e-5 - 1) < 0.01
+    assert abs(e[1] / e[0] / 1.761 - 1) < 0.015
+    # the standard optimum sits at the weak-coupling 1/ω (MODEL.md §6.4) to 3 %
+    assert abs(b[0] / float(ds.weak_beta_opt.sel(circuit="standard")) - 1) < 0.03
+    assert bool((ds.valid > 0.5).all())
+
+
+def test_fig3_amplitude_ratio_and_energy(quick_dir):
+    """Fig. 3 at α = 0.5: A_SSHI/A_std = 1.0025 (β = 4 vs 0.9), ±0.003.
+
+    Also the bookkeeping of the θ–v loop: −(α/U*)∮v dθ = P_e T + switch
+    loss per cycle (MODEL.md (2.4)), to 1 % (trapezoid on the samples).
+    """
+    ds = load_figure_data(quick_dir / "fig3.nc")
+    k = list(ds.run.values)
+    a = ds.amplitude.values
+    ratio = a[k.index("sshi_rlc_a0.5")] / a[k.index("standard_a0.5")]
+    assert abs(ratio - 1.0025) < 0.003
+    w = ds.piezo_work.values
+    e = (ds.energy_harvested + ds.energy_switch).values
+    np.testing.assert_allclose(w, e, rtol=0.01)
+
+
+def test_fig4_optimal_electrode(quick_dir):
+    """Fig. 4: optimal electrode at α = 0.05 (standard).
+
+    Measured span [0.33, 0.83] (weak-coupling predictor [0.325, 0.825]);
+    tolerance ±0.05 on each end (Nelder–Mead xatol 5e-3 but a flat optimum).
+    The gain over the full electrode is pinned to 2.0 ± 0.1.
+    """
+    ds = load_figure_data(quick_dir / "fig4.nc")
+    d = ds.sel(alpha=0.05, circuit="standard")
+    sm, sp = float(d.s_minus.sel(electrode="optimal")), float(d.s_plus.sel(electrode="optimal"))
+    assert abs(sm - 0.33) < 0.05 and abs(sp - 0.83) < 0.05
+    g = float(d.efficiency.sel(electrode="optimal") / d.efficiency.sel(electrode="full"))
+    assert abs(g - 2.0) < 0.1
+
+
+def test_reproduce_report(quick_dir):
+    """``reproduce --quick --reuse`` writes the report and a 10-row claims table."""
+    assert main(["reproduce", "--quick", "--reuse", "--out", str(quick_dir)]) == 0
+    md = (quick_dir / "report.md").read_text()
+    rows = [ln for ln in md.splitlines() if ln.startswith("| C")]
+    assert len(rows) == 10
+    assert all(v in " ".join(rows) for v in ("reproduced",))
+    html = (quick_dir / "report.html").read_text()
+    assert html.count("data:image/png;base64,") == len(FIGURES)
+    claims = json.loads((quick_dir / "claims.json").read_text())["claims"]
+    assert [c["id"] for c in claims] == [f"C{i}" for i in range(1, 11)]
+    assert all(c["verdict"] != "not evaluated" for c in claims)
+    verdict = {c["id"]: c["verdict"] for c in claims}
+    # measured, stable verdicts (see the report for the numbers)
+    assert verdict["C1"] == "reproduced" and verdict["C9"] == "reproduced"
+
+
+def test_invalid_points_are_marked(quick_dir):
+    """A run flagged invalid is drawn hollow grey with its own legend entry."""
+    from piezoflag import plot
+
+    ds = load_figure_data(quick_dir / "fig2.nc")
+    ds["valid"][0, 0] = 0.0
+    fig = plot.plot_fig2(ds)
+    labels = [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
+    assert any("outside cubic-model validity" in lab for lab in labels)
