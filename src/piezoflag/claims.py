@@ -158,10 +158,13 @@ def _c1_c2(ds: Any) -> list[Claim]:
             "weak-coupling closed form": weak,
         },
         ok1,
-        f"measured ratio {ratio:.3f} ({'inside' if ok1 else 'outside'} [1.6, 2.4]); "
-        f"the sinusoidal weak-coupling closed form gives {weak:.3f}, the gap is the "
-        "difference between the sinusoidal-motion formula and the simulated cycle "
-        "(the standard optimum matches the formula, see Fig. 2).",
+        f"measured ratio {ratio:.3f} ({'inside' if ok1 else 'outside'} [1.6, 2.4]). "
+        f"The closed form for a sinusoidal Delta theta gives {weak:.3f}; the standard "
+        "optimum matches its closed form (Fig. 2), the SSHI one falls below it. A "
+        "measured contributor: theta(L) is slightly flattened (its first harmonic is "
+        "1.03x its half swing), which lowers the inversion share (set by the swing) "
+        "against the resistive share (set by the first harmonic); by that scaling it "
+        "accounts for about 0.06 of the gap, the rest is not isolated.",
     )
     ok2 = b["sshi_rlc"] > b["standard"] and abs(b["standard"] / 0.9 - 1) <= 0.15
     c2 = _claim(
@@ -235,8 +238,8 @@ def _c3_c5(ds3: Any, ds4: Any | None) -> list[Claim]:
             if math.isfinite(ar_opt)
             else ""
         )
-        + ". In this model the flag's amplitude is set by the drag saturation "
-        "and is nearly insensitive to the circuit at alpha = 0.5.",
+        + ": the switching torque does not reduce the saturated amplitude in "
+        "this model (A changes by well under 1 % between circuits at alpha = 0.5).",
         partly=hf_ok or amp_ok,
     )
     e = {
