@@ -113,15 +113,29 @@ def _solve_inplace(A, b, n):  # pragma: no cover - compiled
     return True
 
 
-@njit(cache=True)
+# Reassociation and FMA contraction only (no nnan/ninf/arcp): lets the node
+# reductions vectorise; results change at round-off level only.
+_FAST = {"reassoc", "contract"}
+
+
+@njit(cache=True, fastmath=_FAST)
 def deriv(
     x, closed, dx, aux, sc, phi, dphi, ddphi, w, Phi, B, C, lam4,
     end_slopes, end_coef, pp, work,
 ):  # pragma: no cover - compiled
     """Fill ``dx`` = dX/dt and ``aux`` = (g, ġ, Δθ) per pair; return ok flag.
 
-    ``work`` is a scratch array of shape (≥ 9 + 2N, n_quad) plus matrices held
-    in its first rows; see :func:`make_work`.
+    ``work`` is the scratch array of :func:`make_work`. Flop-count notes
+    (issue #5; about half the flops of the direct transcription):
+
+    * one pass over Φ_kl(s) gives both Y_l = Σ_k q_kΦ_kl and, using the
+      symmetry Φ_kl = Φ_lk, ẍ₂ᵛ = −Σ_{k≤l} (2 − δ_kl) q̇_k q̇_l Φ_kl;
+    * the whole mass matrix is one symmetric sum of two rank-n_quad products,
+      𝕄 = (1+𝓜)I + ∫ Z_i Z_l − (𝓜 + 𝓜²) ∫ y'² φ_i φ_l with Z = Y + 𝓜 y' φ
+      (which expands to ∫Y_iY_l + 𝓜∫y'(φ_iY_l + φ_lY_i) − 𝓜∫y'²φ_iφ_l);
+    * every force is a projection of four node fields (on φ, Y, φ'', φ');
+    * the fluid power −(𝕄_f q̈ + 𝔽_f)·q̇ is evaluated at the nodes (ẏ, ÿ, ẋ₂,
+      Σ q̈_l Y_l), never forming 𝕄_f.
     """
     n = phi.shape[0]
     nq = phi.shape[1]
@@ -143,82 +157,101 @@ def deriv(
     ydp = work[3]
     xd2 = work[4]
     xdd2v = work[5]
-    r1t = work[6]
-    tmp1 = work[7]
-    tmp2 = work[8]
-    Y = work[9 : 9 + n]
-    Vv = work[9 + n : 9 + 2 * n]
-    M = work[9 + 2 * n : 9 + 3 * n, 0:n]
-    Mf = work[9 + 3 * n : 9 + 4 * n, 0:n]
-    vec = work[9 + 4 * n]
+    c_phi = work[6]  # coefficient of φ_i (LAEBT + drag)
+    c_y = work[7]  # coefficient of Y_i (LAEBT + solid inertia)
+    c_ddphi = work[8]  # coefficient of φ_i'' (cubic bending)
+    c_dphi = work[9]  # coefficient of φ_i' (cubic bending)
+    pw = work[10]  # node weights of the fluid and drag powers
+    ydd = work[11]  # ÿ at the nodes (after the solve)
+    yqdd = work[12]  # Σ_l q̈_l Y_l at the nodes
+    r0 = 13
+    Y = work[r0 : r0 + n]
+    Z = work[r0 + n : r0 + 2 * n]
+    Zw = work[r0 + 2 * n : r0 + 3 * n]
+    ca2 = work[r0 + 3 * n]  # (𝓜 + 𝓜²) w y'² at the nodes
+    M = work[r0 + 3 * n + 1 : r0 + 4 * n + 1, 0:n]
+    vec = work[r0 + 4 * n + 1]
     F = vec[0:n]
-    Ff = vec[n : 2 * n]
-    Fd = vec[2 * n : 3 * n]
-    rhs = vec[3 * n : 4 * n]
-    ype = vec[4 * n : 4 * n + ne]
-    fac = vec[4 * n + ne : 4 * n + 2 * ne]
-    ydpe = vec[4 * n + 2 * ne : 4 * n + 3 * ne]
-    D = work[9 + 4 * n + 1 : 9 + 4 * n + 1 + npair, 0:n]
+    rhs = vec[n : 2 * n]
+    ype = vec[2 * n : 2 * n + ne]
+    fac = vec[2 * n + ne : 2 * n + 2 * ne]
+    ydpe = vec[2 * n + 2 * ne : 2 * n + 3 * ne]
+    D = work[r0 + 4 * n + 2 : r0 + 4 * n + 2 + npair, 0:n]
 
     for m in range(nq):
-        a0 = 0.0
-        a1 = 0.0
-        a2 = 0.0
-        a3 = 0.0
-        for k in range(n):
-            a0 += q[k] * dphi[k, m]
-            a1 += q[k] * ddphi[k, m]
-            a2 += qd[k] * phi[k, m]
-            a3 += qd[k] * dphi[k, m]
-        yp[m] = a0
-        ypp[m] = a1
-        yd[m] = a2
-        ydp[m] = a3
+        yp[m] = 0.0
+        ypp[m] = 0.0
+        yd[m] = 0.0
+        ydp[m] = 0.0
+    for k in range(n):
+        qk = q[k]
+        qdk = qd[k]
+        for m in range(nq):
+            yp[m] += qk * dphi[k, m]
+            ypp[m] += qk * ddphi[k, m]
+            yd[m] += qdk * phi[k, m]
+            ydp[m] += qdk * dphi[k, m]
 
-    # linear parts (MODEL.md (6.1)) and drag 𝓒∫φ_i|w|w
+    # linear parts (MODEL.md (6.1)): Λ⁴q/U*² + 𝓜(2Bq̇ + Cq); 𝕄 = (1+𝓜)I
+    lin_fluid_power = 0.0
     for i in range(n):
-        for jj in range(n):
-            M[i, jj] = 0.0
-            Mf[i, jj] = 0.0
-        M[i, i] = 1.0
-        Mf[i, i] = Mc
         s1 = 0.0
         s2 = 0.0
         for jj in range(n):
             s1 += B[i, jj] * qd[jj]
             s2 += C[i, jj] * q[jj]
-        F[i] = inv_u2 * lam4[i] * q[i]
-        Ff[i] = Mc * (2.0 * s1 + s2)
+        ff = Mc * (2.0 * s1 + s2)
+        lin_fluid_power += ff * qd[i]
+        F[i] = inv_u2 * lam4[i] * q[i] + ff
+        for jj in range(n):
+            M[i, jj] = 0.0
+        M[i, i] = 1.0 + Mc
+
+    # drag 𝓒∫φ_i|w|w (MODEL.md §4.2), and its power −∫ẏ 𝓒|w|w
+    drag_power = 0.0
     for m in range(nq):
         wv = yd[m] + yp[m]
-        tmp1[m] = w[m] * Cc * abs(wv) * wv
-    for i in range(n):
-        s = 0.0
-        for m in range(nq):
-            s += phi[i, m] * tmp1[m]
-        Fd[i] = s
+        td = w[m] * Cc * abs(wv) * wv
+        c_phi[m] = td
+        drag_power += td * yd[m]
 
+    fluid_power_nodes = 0.0
     if nonlinear:
-        for l in range(n):
+        for ll in range(n):
             for m in range(nq):
-                Y[l, m] = 0.0
-                Vv[l, m] = 0.0
+                Y[ll, m] = 0.0
+        for m in range(nq):
+            xdd2v[m] = 0.0
+        # one pass over Φ: Y_l = Σ_k q_k Φ_kl and ẍ₂ᵛ by the k ≤ l half
         for k in range(n):
             qk = q[k]
             qdk = qd[k]
-            for l in range(n):
-                for m in range(nq):
-                    pk = Phi[k, l, m]
-                    Y[l, m] += qk * pk
-                    Vv[l, m] += qdk * pk
+            for ll in range(n):
+                pk = Phi[k, ll]
+                yl = Y[ll]
+                if ll > k:
+                    ckl = -2.0 * qdk * qd[ll]
+                    for m in range(nq):
+                        p_ = pk[m]
+                        yl[m] += qk * p_
+                        xdd2v[m] += ckl * p_
+                elif ll == k:
+                    ckl = -qdk * qdk
+                    for m in range(nq):
+                        p_ = pk[m]
+                        yl[m] += qk * p_
+                        xdd2v[m] += ckl * p_
+                else:
+                    for m in range(nq):
+                        yl[m] += qk * pk[m]
+        # ẋ₂ = −Σ_l q̇_l Y_l
         for m in range(nq):
-            s1 = 0.0
-            s2 = 0.0
-            for l in range(n):
-                s1 += qd[l] * Y[l, m]
-                s2 += qd[l] * Vv[l, m]
-            xd2[m] = -s1
-            xdd2v[m] = -s2
+            xd2[m] = 0.0
+        for ll in range(n):
+            qdl = qd[ll]
+            for m in range(nq):
+                xd2[m] -= qdl * Y[ll, m]
+        cmm = Mc + Mc * Mc
         for m in range(nq):
             wm = w[m]
             a = yp[m]
@@ -226,7 +259,6 @@ def deriv(
             c_ = yd[m]
             d_ = ydp[m]
             r1 = 2.0 * d_ + bb
-            r1t[m] = r1
             r3 = (
                 -a * xdd2v[m]
                 - 2.0 * d_ * xd2[m]
@@ -237,39 +269,51 @@ def deriv(
                 - 2.0 * xd2[m] * bb
             )
             # LAEBT: 𝓜∫φ_i(−½y'²R̃₁ + R̃₃) + 𝓜∫Y_i y'R̃₁   (MODEL.md (5.2))
-            tmp1[m] = wm * Mc * (-0.5 * a * a * r1 + r3)
-            tmp2[m] = wm * Mc * a * r1
+            t_phi = wm * Mc * (-0.5 * a * a * r1 + r3)
+            t_y = wm * Mc * a * r1
+            # fluid power at the nodes: Σ_i q̇_iφ_i = ẏ, Σ_i q̇_iY_i = −ẋ₂
+            fluid_power_nodes += c_ * t_phi - xd2[m] * t_y
+            c_phi[m] += t_phi
+            # solid inertia Σ G q q̇ q̇ = ∫Y_i(−ẍ₂ᵛ)
+            c_y[m] = t_y - wm * xdd2v[m]
+            # bending, cubic part: ∫(φ_i'' y'' y'² + φ_i' y' y''²)/U*²
+            c_ddphi[m] = inv_u2 * wm * bb * a * a
+            c_dphi[m] = inv_u2 * wm * a * bb * bb
+            ca2[m] = cmm * wm * a * a
+            ma = Mc * a
+            for i in range(n):
+                z = Y[i, m] + ma * phi[i, m]
+                Z[i, m] = z
+                Zw[i, m] = wm * z
         for i in range(n):
             s = 0.0
-            sb = 0.0
-            ss = 0.0
             for m in range(nq):
-                s += phi[i, m] * tmp1[m] + Y[i, m] * tmp2[m]
-                sb += w[m] * (ddphi[i, m] * ypp[m] * yp[m] * yp[m]
-                              + dphi[i, m] * yp[m] * ypp[m] * ypp[m])
-                ss += w[m] * Y[i, m] * (-xdd2v[m])
-            Ff[i] += s
-            F[i] += ss + inv_u2 * sb
-        # mass matrices: solid ∫Y_iY_l; fluid −𝓜∫φφy'² + 𝓜∫y'(φ_iY_l + φ_lY_i)
+                s += (
+                    phi[i, m] * c_phi[m]
+                    + Y[i, m] * c_y[m]
+                    + ddphi[i, m] * c_ddphi[m]
+                    + dphi[i, m] * c_dphi[m]
+                )
+            F[i] += s
+        # 𝕄 = (1+𝓜)I + ∫ Z_i Z_l − (𝓜+𝓜²)∫ y'² φ_i φ_l   (symmetric)
         for i in range(n):
-            for l in range(i, n):
-                s_s = 0.0
-                s_f = 0.0
+            zwi = Zw[i]
+            phii = phi[i]
+            for ll in range(i, n):
+                zl = Z[ll]
+                phil = phi[ll]
+                s = 0.0
                 for m in range(nq):
-                    wm = w[m]
-                    a = yp[m]
-                    s_s += wm * Y[i, m] * Y[l, m]
-                    s_f += wm * (
-                        -Mc * a * a * phi[i, m] * phi[l, m]
-                        + Mc * a * (phi[i, m] * Y[l, m] + phi[l, m] * Y[i, m])
-                    )
-                M[i, l] += s_s
-                Mf[i, l] += s_f
-                if l != i:
-                    M[l, i] += s_s
-                    Mf[l, i] += s_f
-    for i in range(n):
-        Ff[i] += Fd[i]
+                    s += zwi[m] * zl[m] - ca2[m] * phii[m] * phil[m]
+                M[i, ll] += s
+                if ll != i:
+                    M[ll, i] += s
+    else:
+        for i in range(n):
+            s = 0.0
+            for m in range(nq):
+                s += phi[i, m] * c_phi[m]
+            F[i] += s
 
     # electrodes: Δθ_p, D_p[φ_i] (MODEL.md (4.3))
     for e in range(ne):
@@ -304,9 +348,7 @@ def deriv(
 
     # 𝕄 q̈ = −𝔽
     for i in range(n):
-        rhs[i] = -(F[i] + Ff[i])
-        for jj in range(n):
-            M[i, jj] += Mf[i, jj]
+        rhs[i] = -F[i]
     ok = _solve_inplace(M, rhs, n)
     if not ok:
         return False
@@ -328,17 +370,29 @@ def deriv(
                     gd += cpe * a
         aux[npair + p] = gd
     base = 2 * n + 2 * npair
-    # power given to the solid by the fluid, −(M_f q̈ + F_f)·q̇, and by the drag alone, −F_d·q̇
-    pf = 0.0
-    pd = 0.0
+    # power given to the solid by the fluid, −(𝕄_f q̈ + 𝔽_f)·q̇, and by the drag
+    # alone, −𝔽_d·q̇; 𝕄_f = 𝓜I − 𝓜∫y'²φφ + 𝓜∫y'(φY + Yφ) (MODEL.md §7.2)
+    qdqdd = 0.0
     for i in range(n):
-        s = Ff[i]
-        for jj in range(n):
-            s += Mf[i, jj] * rhs[jj]
-        pf -= s * qd[i]
-        pd -= Fd[i] * qd[i]
-    dx[base] = pf
-    dx[base + 1] = pd
+        qdqdd += qd[i] * rhs[i]
+    mf_power = Mc * qdqdd
+    if nonlinear:
+        for m in range(nq):
+            ydd[m] = 0.0
+            yqdd[m] = 0.0
+        for ll in range(n):
+            r = rhs[ll]
+            for m in range(nq):
+                ydd[m] += r * phi[ll, m]
+                yqdd[m] += r * Y[ll, m]
+        for m in range(nq):
+            a = yp[m]
+            pw[m] = 0.0
+            mf_power += w[m] * Mc * (
+                -a * a * yd[m] * ydd[m] + a * (yd[m] * yqdd[m] - xd2[m] * ydd[m])
+            )
+    dx[base] = -(mf_power + lin_fluid_power + drag_power + fluid_power_nodes)
+    dx[base + 1] = -drag_power
     for p in range(npair):
         ell = pp[p, _ELL]
         beta = pp[p, _BETA]
@@ -358,18 +412,18 @@ def deriv(
 
 
 def make_work(n_modes: int, n_quad: int, n_pairs: int, n_ends: int) -> np.ndarray:
-    """Scratch array for :func:`deriv`, shape (10 + 4N + max(P, 1), ·).
+    """Scratch array for :func:`deriv`, shape (15 + 4N + max(P, 1), ·).
 
-    Rows: 9 node fields, Y (N rows), V (N rows), 𝕄 and 𝕄_fluid (N rows each,
-    first N columns), one row of vectors (F, F_fluid, F_drag, rhs, electrode
-    end values) and D (P rows).
+    Rows: 13 node fields, Y, Z, w·Z (N rows each), one more node field, 𝕄 (N
+    rows, first N columns), one row of vectors (F, rhs, electrode end values)
+    and D (P rows).
     """
-    rows = 9 + 4 * n_modes + 1 + max(n_pairs, 1)
-    cols = max(n_quad, 4 * n_modes + 3 * max(n_ends, 1))
+    rows = 15 + 4 * n_modes + max(n_pairs, 1)
+    cols = max(n_quad, 2 * n_modes + 3 * max(n_ends, 1))
     return np.zeros((rows, cols))
 
 
-def eval_rhs(system, x, closed=None):  # noqa: ANN001, ANN201 - thin test helper
+def eval_rhs(system, x, closed=None):
     """dX/dt from the compiled :func:`deriv`, for tests and benchmarks.
 
     Parameters
@@ -502,7 +556,7 @@ def integrate(
     base = 2 * nm + 2 * npair
     n_acc = n - base
     work = np.zeros(
-        (9 + 4 * nm + 1 + max(npair, 1), max(phi.shape[1], 4 * nm + 3 * max(es.shape[0], 1)))
+        (15 + 4 * nm + max(npair, 1), max(phi.shape[1], 2 * nm + 3 * max(es.shape[0], 1)))
     )
     x = x0.copy()
     xn = np.empty(n)
