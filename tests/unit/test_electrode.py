@@ -25,7 +25,7 @@ from piezoflag.params import ElectrodePair, SSHICircuit, StandardCircuit
 
 
 @pytest.fixture(scope="module")
-def uncoupled(request):
+def uncoupled():
     from piezoflag.params import FlagParams
 
     flag = FlagParams(u_star=14.5, m_star=0.67, h_star=0.3, c_d=1.8, n_modes=6)
@@ -39,7 +39,7 @@ def test_harmonic_tip_matches_tip_angle(uncoupled):
     third harmonic: measured |Θ(1)| = 1.032 × (max − min)/2 at N = 6 (1.03 at
     N = 10). Pinned to ±0.01 (harmonic content changes little with N).
     """
-    flag, lc = uncoupled
+    _flag, lc = uncoupled
     s, th, omega = angle_harmonic(lc)
     assert s[0] == 0.0 and s[-1] == 1.0
     assert abs(th[0]) < 1e-12  # clamped: θ(0) = 0
@@ -74,9 +74,14 @@ def test_predictor_geometry_and_circuit_independence(uncoupled):
     assert abs(ps.s_minus - 0.325) < 0.03 and abs(ps.s_plus - 0.825) < 0.03
     assert 1.9 < ps.gain < 2.1
     assert abs(ps.beta * ps.omega - 1.0) < 1e-12
-    assert abs(pi.beta * pi.omega - optimal_x(pi_c := SSHICircuit(alpha=0.1, beta=1.0))) < 1e-9
+    assert (
+        abs(pi.beta * pi.omega - optimal_x(pi_c := SSHICircuit(alpha=0.1, beta=1.0)))
+        < 1e-9
+    )
     assert pi_c.q_i == 1.9
-    two = predict_electrode(flag, StandardCircuit(alpha=0.1, beta=1.0), n_pairs=2, base=lc)
+    two = predict_electrode(
+        flag, StandardCircuit(alpha=0.1, beta=1.0), n_pairs=2, base=lc
+    )
     assert len(two.splits) == 1 and two.objective > ps.objective_full
 
 
@@ -95,7 +100,9 @@ def test_optimizer_improves_on_start(uncoupled):
 def test_bad_arguments(uncoupled):
     flag, lc = uncoupled
     with pytest.raises(ValueError, match="n_pairs"):
-        predict_electrode(flag, StandardCircuit(alpha=0.1, beta=1.0), n_pairs=0, base=lc)
+        predict_electrode(
+            flag, StandardCircuit(alpha=0.1, beta=1.0), n_pairs=0, base=lc
+        )
     with pytest.raises(ValueError, match="grid"):
         optimize_electrode(flag, StandardCircuit(alpha=0.1, beta=1.0), grid="coarse")
     with pytest.raises(ValueError, match="one beta per pair"):
@@ -108,3 +115,33 @@ def test_table2_groups():
     assert abs(g["alpha"] - 0.06494) < 1e-4
     assert abs(g["u_star"] - 14.596) < 1e-2
     assert abs(g["gamma"] - 146.22) < 0.05
+
+
+def test_cli_optimize_electrode_predict_only(capsys):
+    """``piezoflag optimize-electrode --predict-only`` prints the predictor."""
+    from piezoflag.cli import main
+
+    rc = main(
+        [
+            "optimize-electrode",
+            "--alpha",
+            "0.1",
+            "--predict-only",
+            "--n-modes",
+            "6",
+            "--json",
+        ]
+    )
+    assert rc == 0
+    import json
+
+    out = json.loads(capsys.readouterr().out)
+    assert 1.9 < out["prediction"]["gain"] < 2.1
+    assert "conventions" in out
+
+
+def test_cli_rejects_unknown_figure(capsys):
+    from piezoflag.cli import main
+
+    assert main(["reproduce", "--out", "unused", "--only", "7"]) == 2
+    assert "unknown figure" in capsys.readouterr().err

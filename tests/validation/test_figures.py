@@ -92,9 +92,14 @@ def test_fig4_optimal_electrode(quick_dir):
     """
     ds = load_figure_data(quick_dir / "fig4.nc")
     d = ds.sel(alpha=0.05, circuit="standard")
-    sm, sp = float(d.s_minus.sel(electrode="optimal")), float(d.s_plus.sel(electrode="optimal"))
+    sm, sp = (
+        float(d.s_minus.sel(electrode="optimal")),
+        float(d.s_plus.sel(electrode="optimal")),
+    )
     assert abs(sm - 0.33) < 0.05 and abs(sp - 0.83) < 0.05
-    g = float(d.efficiency.sel(electrode="optimal") / d.efficiency.sel(electrode="full"))
+    g = float(
+        d.efficiency.sel(electrode="optimal") / d.efficiency.sel(electrode="full")
+    )
     assert abs(g - 2.0) < 0.1
 
 
