@@ -73,7 +73,10 @@ def _windows_match(cyc, k, W, npair, tol):  # pragma: no cover - compiled
     return okA and okP
 
 # Columns of the pair table (see FlagSystem.pair_table).
-_KIND, _KC, _BETA, _GAMINV, _GAM, _ZETA, _TRIG, _DELAY, _LOCK, _HYST, _SUB, _ELL = range(12)
+(
+    _KIND, _KC, _BETA, _GAMINV, _GAM, _ZETA,
+    _TRIG, _DELAY, _LOCK, _HYST, _SUB, _ELL,
+) = range(12)
 
 # Cycle record columns.
 CYC_T, CYC_YMAX, CYC_YMIN = 0, 1, 2  # then the accumulators, then switch counts
@@ -508,15 +511,18 @@ def _rk4(x, k1, h, closed, out, k2, k3, k4, xt, aux, sc, phi, dphi, ddphi, w, Ph
     n = x.size
     for i in range(n):
         xt[i] = x[i] + 0.5 * h * k1[i]
-    if not deriv(xt, closed, k2, aux, sc, phi, dphi, ddphi, w, Phi, B, C, lam4, es, ec, pp, work):
+    if not deriv(xt, closed, k2, aux, sc, phi, dphi, ddphi, w, Phi, B, C, lam4, es,
+                 ec, pp, work):
         return False
     for i in range(n):
         xt[i] = x[i] + 0.5 * h * k2[i]
-    if not deriv(xt, closed, k3, aux, sc, phi, dphi, ddphi, w, Phi, B, C, lam4, es, ec, pp, work):
+    if not deriv(xt, closed, k3, aux, sc, phi, dphi, ddphi, w, Phi, B, C, lam4, es,
+                 ec, pp, work):
         return False
     for i in range(n):
         xt[i] = x[i] + h * k3[i]
-    if not deriv(xt, closed, k4, aux, sc, phi, dphi, ddphi, w, Phi, B, C, lam4, es, ec, pp, work):
+    if not deriv(xt, closed, k4, aux, sc, phi, dphi, ddphi, w, Phi, B, C, lam4, es,
+                 ec, pp, work):
         return False
     for i in range(n):
         out[i] = x[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
@@ -556,7 +562,8 @@ def integrate(
     base = 2 * nm + 2 * npair
     n_acc = n - base
     work = np.zeros(
-        (15 + 4 * nm + max(npair, 1), max(phi.shape[1], 2 * nm + 3 * max(es.shape[0], 1)))
+        (15 + 4 * nm + max(npair, 1), max(phi.shape[1],
+                                          2 * nm + 3 * max(es.shape[0], 1)))
     )
     x = x0.copy()
     xn = np.empty(n)
@@ -586,7 +593,8 @@ def integrate(
     a_first = -1.0
 
     t = t0
-    if not deriv(x, closed, k1, aux, sc, phi, dphi, ddphi, w, Phi, B, C, lam4, es, ec, pp, work):
+    if not deriv(x, closed, k1, aux, sc, phi, dphi, ddphi, w, Phi, B, C, lam4, es,
+                 ec, pp, work):
         return STATUS_SINGULAR, 0, 0, 0, t, x, 0
     grid_next = t0 + dt
     n_steps = 0
@@ -619,7 +627,8 @@ def integrate(
                     Phi, B, C, lam4, es, ec, pp, work):
             status = STATUS_SINGULAR
             break
-        if not deriv(xn, closed, k1n, auxn, sc, phi, dphi, ddphi, w, Phi, B, C, lam4, es, ec, pp, work):
+        if not deriv(xn, closed, k1n, auxn, sc, phi, dphi, ddphi, w, Phi, B, C,
+                     lam4, es, ec, pp, work):
             status = STATUS_SINGULAR
             break
 
@@ -638,7 +647,8 @@ def integrate(
                     if jn != 0.0:
                         jsign[p] = 1.0 if jn > 0 else -1.0
                 elif jn * jsign[p] <= 0.0:
-                    tau = _hermite_root(h, jo, k1[2 * nm + npair + p], jn, k1n[2 * nm + npair + p])
+                    tau = _hermite_root(h, jo, k1[2 * nm + npair + p], jn,
+                                        k1n[2 * nm + npair + p])
                     cand_t[p] = tau
                     cand_kind[p] = 3
                     if tau < t_ev:
@@ -668,7 +678,8 @@ def integrate(
                 tau = _hermite_root(h, s0, d0, s1, d1) if s1 != 0.0 else h
                 # signal value at the extremum, by Hermite on (value, derivative)
                 if pp[p, _TRIG] < 0.5:
-                    val, _dd = _hermite(h, aux[2 * npair + p], s0, auxn[2 * npair + p], s1, tau)
+                    val, _dd = _hermite(h, aux[2 * npair + p], s0,
+                                        auxn[2 * npair + p], s1, tau)
                 else:
                     val, _dd = _hermite(h, x[2 * nm + p], s0, xn[2 * nm + p], s1, tau)
                 accept = typ != last_type[p]
@@ -688,8 +699,8 @@ def integrate(
         if t_ev <= h:
             # split the step at the earliest event
             if t_ev > 1e-14 * h:
-                if not _rk4(x, k1, t_ev, closed, xn, k2, k3, k4, xt, auxs, sc, phi, dphi,
-                            ddphi, w, Phi, B, C, lam4, es, ec, pp, work):
+                if not _rk4(x, k1, t_ev, closed, xn, k2, k3, k4, xt, auxs, sc, phi,
+                            dphi, ddphi, w, Phi, B, C, lam4, es, ec, pp, work):
                     status = STATUS_SINGULAR
                     break
             else:
@@ -747,8 +758,8 @@ def integrate(
                     xn[2 * nm + npair + p] = 0.0
                     v_close[p] = xn[iv]
                     e_close[p] = xn[base + 2 + npair + p]
-            if not deriv(xn, closed, k1n, auxn, sc, phi, dphi, ddphi, w, Phi, B, C, lam4,
-                         es, ec, pp, work):
+            if not deriv(xn, closed, k1n, auxn, sc, phi, dphi, ddphi, w, Phi, B, C,
+                         lam4, es, ec, pp, work):
                 status = STATUS_SINGULAR
                 break
 
@@ -810,7 +821,8 @@ def integrate(
                         elif A1 < 1e-4 * a_first and A1 < A0:
                             status = STATUS_DECAYED
                         # statistically stationary (quasi-periodic or chaotic)
-                        if period_m == 0 and stat_window > 0 and n_cyc >= 2 * stat_window + 1:
+                        enough = n_cyc >= 2 * stat_window + 1
+                        if period_m == 0 and stat_window > 0 and enough:
                             if _windows_match(cyc, n_cyc, stat_window, npair, stat_tol):
                                 stationary = True
                     n_cyc += 1
