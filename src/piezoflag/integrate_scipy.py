@@ -140,8 +140,8 @@ def simulate_scipy(system: FlagSystem, opts: SolverOptions, x0: FloatArray) -> S
     >>> sysm = FlagSystem(FlagParams(u_star=14.5, m_star=0.67, h_star=0.3, n_modes=4))
     >>> sol = simulate_scipy(sysm, SolverOptions(t_max=5.0, t_min=1.0),
     ...                      sysm.initial_state())
-    >>> sol.status.name, sol.t[-1]
-    ('T_MAX', 5.0)
+    >>> sol.status.name, float(sol.t[-1]), sol.cycles.shape[1]
+    ('T_MAX', 5.0, 5)
     """
     nm, npair = system.n_modes, system.n_pairs
     base = 2 * nm + 2 * npair
