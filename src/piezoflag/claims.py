@@ -314,14 +314,19 @@ def _c6_c7_c10(ds4: Any) -> list[Claim]:
             "eta_opt/eta_full standard": rat["standard"],
             "eta_opt/eta_full SSHI": rat["sshi_rlc"],
             "gain change [points]": 100 * dgain,
+            "gain change per alpha [points]": [
+                100 * (o - f) for o, f in zip(g_opt, g_full, strict=True)
+            ],
             "optimal [s-, s+] (alpha x circuit)": geo,
         },
         ok7,
         f"optimal electrode {'raises' if improved else 'does not always raise'} "
         f"eta for both circuits; the SSHI relative gain changes by {100 * dgain:+.1f} "
-        "points on average. At weak coupling the predictor (MODEL 6.4) gives the "
-        "same optimal electrode and the same gain factor for both circuits, so the "
-        "relative SSHI gain is expected to stay nearly unchanged.",
+        "points on average (per-alpha values scatter, see measured; the electrode "
+        "search is local at strong coupling). At weak coupling the predictor "
+        "(MODEL 6.4) gives the same optimal electrode and the same gain factor "
+        "for both circuits, so the relative SSHI gain is expected to stay nearly "
+        "unchanged.",
         partly=improved,
     )
     allr = [r for v in rat.values() for r in v]

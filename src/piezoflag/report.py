@@ -98,7 +98,8 @@ def write_report(
         "# piezoflag reproduction of Piñeirua et al. (2016), "
         "*Synchronized switch harvesting applied to piezoelectric flags*",
         "",
-        f"piezoflag {__version__}, resolution **{meta['resolution']}**, total "
+        f"piezoflag {__version__}, resolution **{meta['resolution']}**; figure data "
+        f"computed in {sum(meta['figure_seconds'].values()):.0f} s, this report in "
         f"{meta['total_seconds']:.0f} s. Paper operating point U* = 14.5, M* = 0.67, "
         "H* = 0.3, C_d = 1.8, N = 10 modes, full-length electrode unless stated.",
         "",
@@ -211,8 +212,13 @@ def reproduce(
         t1 = time.perf_counter()
         r = make_figure(name, out, quick=quick, jobs=jobs, reuse=reuse)
         datasets[name] = r["dataset"]
-        secs[name] = time.perf_counter() - t1
         reused[name] = r["reused"]
+        # a reused figure reports the compute time stored with its data
+        secs[name] = (
+            float(r["dataset"].attrs.get("compute_seconds", float("nan")))
+            if r["reused"]
+            else time.perf_counter() - t1
+        )
     claims = evaluate_claims(datasets)
     meta = {
         "resolution": "quick" if quick else "full",
