@@ -361,16 +361,18 @@ def bench_fig2(
     """Fig. 2 sweep: lever by lever, then 1 vs 2 workers, then the baseline."""
     section("Fig. 2 sweep: 2 x 25 beta, N = 10 (levers cumulative)")
     rows = []
-    default = {k: SolverOptions() for k in C.KINDS}
+    # L0 is the package's *first* defaults (dt = 0.01, n_quad = 12 N = 120);
+    # the current defaults (automatic dt, n_quad = 6 N) are L5 below.
+    default = {k: SolverOptions(dt=0.01) for k in C.KINDS}
     if not quick:
-        ch = fig2_chains(default, None, 25, continuation=False)
+        ch = fig2_chains(default, 120, 25, continuation=False)
         res, wall = C.run_chains(ch, 1)
         rows.append(
             _report_sweep(
                 "L0 defaults, each point from scratch, 1 core", ch, res, wall, ref
             )
         )
-    ch = fig2_chains(default, None, 25)
+    ch = fig2_chains(default, 120, 25)
     res, wall = C.run_chains(ch, 1)
     rows.append(
         _report_sweep("L1 + continuation (x0 = neighbour's x_end)", ch, res, wall, ref)
@@ -389,7 +391,6 @@ def bench_fig2(
             ref,
         )
     )
-    one_core = rows[-1]
     # workers: the same work on 1 and 2 processes (chains of 13: 4 chains)
     C.warm_pool(2)
     ch = fig2_chains(tuned, nq, 13)
@@ -398,11 +399,17 @@ def bench_fig2(
     res2, wall2 = C.run_chains(ch, 2)
     r2 = _report_sweep("L4 chains of 13, 2 workers (processes)", ch, res2, wall2, ref)
     rows += [r1, r2]
+    # L5: the package's own sweep engine with its *default* options (automatic
+    # dt, default n_quad, default chains with continuation): what a user gets.
+    e1 = _engine_sweep(1, ref)
+    e2 = _engine_sweep(2, ref)
+    rows += [e1, e2]
     RESULTS["fig2"] = rows
+    wall1, wall2 = e1["wall"], e2["wall"]
     verdict(
-        "Fig. 2 sweep (50 points) <= 20 s wall on 2 cores",
+        "Fig. 2 sweep (50 points) <= 20 s wall on 2 cores (piezoflag.sweep, defaults)",
         wall2 <= 20.0,
-        f"{wall2:.1f} s, max eta err {r2['max_eta_err']:.1e}",
+        f"{wall2:.1f} s, max eta err {e2['max_eta_err']:.1e}",
     )
     speed = wall1 / wall2
     control = C.available_parallelism()
@@ -419,13 +426,42 @@ def bench_fig2(
         f"{'idle' if control > 1.8 else 'other jobs hold the cores, not conclusive'})",
     )
     RESULTS["workers_speedup"] = speed
-    best = min(r2, one_core, key=lambda r: r["wall"])
     return {
         "wall_2": wall2,
-        "wall_1": min(wall1, one_core["wall"]),
-        "best": best,
-        "err": max(r2["max_eta_err"], one_core["max_eta_err"]),
+        "wall_1": wall1,
+        "best": e2,
+        "err": max(e1["max_eta_err"], e2["max_eta_err"]),
     }
+
+
+def _engine_sweep(workers: int, ref: dict) -> dict[str, Any]:
+    """The 50 Fig. 2 points through ``piezoflag.sweep`` with default options."""
+    from piezoflag.sweep import sweep
+
+    t0 = time.perf_counter()
+    errs: list[float] = []
+    n = 0
+    for kind in C.KINDS:
+        ds = sweep(
+            (C.flag_with(), C.pairs(kind, 1.0), SolverOptions()),
+            beta=list(C.BETAS),
+            workers=workers,
+            progress=False,
+        )
+        pts = [
+            {"beta": float(b), "eta": float(e)}
+            for b, e in zip(ds.beta.values, ds.efficiency.values, strict=True)
+        ]
+        errs += C.eta_errors(kind, pts, ref)
+        n += len(pts)
+    wall = time.perf_counter() - t0
+    label = f"L5 piezoflag.sweep, default options, {workers} worker(s)"
+    print(
+        f"{label:52s}: {n:2d} pts {wall:6.1f} s wall  max eta err {max(errs):.1e}",
+        flush=True,
+    )
+    return {"label": label, "points": n, "wall": wall, "max_eta_err": max(errs),
+            "s_per_point": wall / n}
 
 
 def bench_baseline(ref: dict, fig2: dict, quick: bool) -> None:

@@ -9,6 +9,7 @@ messages, and ``raise_on_failure=True`` turns failures into
 
 from __future__ import annotations
 
+import dataclasses
 import enum
 from dataclasses import dataclass
 
@@ -20,7 +21,33 @@ from .errors import IntegrationError
 from .params import SolverOptions
 from .system import FlagSystem
 
-__all__ = ["Solution", "Status", "simulate"]
+__all__ = ["Solution", "Status", "default_time_step", "simulate"]
+
+#: Automatic steps (flow units), chosen by measured accuracy against a
+#: converged reference (benchmarks/README.md): η within ~1e-5 of dt → 0.
+DT_NO_SWITCH = 0.03
+DT_SWITCHING = 0.008
+
+
+def default_time_step(system: FlagSystem) -> float:
+    """The RK4 step used when ``SolverOptions.dt`` is ``None``.
+
+    0.03 without switching circuits, 0.008 with SSHI pairs, and never above
+    half the RK4 stability limit 2.8/ω_N, with ω_N = λ_N²/(U*√(1 + 𝓜))
+    the highest modal frequency (MODEL.md §5.4).
+
+    Examples
+    --------
+    >>> from piezoflag.params import FlagParams
+    >>> default_time_step(FlagSystem(FlagParams(u_star=14.5, m_star=0.67, h_star=0.3)))
+    0.03
+    """
+    f = system.flag
+    switching = any(p.circuit.kind != "standard" for p in system.pairs)
+    dt = DT_SWITCHING if switching else DT_NO_SWITCH
+    lam_n = float(system.basis.lam[-1])
+    omega_n = lam_n**2 / (f.u_star * np.sqrt(1.0 + f.added_mass))
+    return float(min(dt, 0.5 * 2.8 / omega_n))
 
 FloatArray = NDArray[np.float64]
 
@@ -198,6 +225,8 @@ def simulate(
         sl = system.slices()
         x0[sl["j"]] = 0.0
         x0[2 * system.n_modes + 2 * system.n_pairs :] = 0.0
+    if opts.dt is None:
+        opts = dataclasses.replace(opts, dt=default_time_step(system))
     if opts.backend == "scipy":
         from .integrate_scipy import simulate_scipy
 

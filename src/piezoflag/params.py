@@ -104,7 +104,9 @@ class FlagParams:
         (4.3)); ``"linear"``: Δθ_p = [y'].
     n_quad
         Number of Gauss–Legendre nodes for the modal integrals; ``None`` picks
-        ``max(80, 12 N)`` (MODEL.md §5.2 recommends 120–200 for N ≤ 12).
+        ``max(40, 6 N)``. MODEL.md §5.2 suggests 120–200 for N ≤ 12; measured
+        (benchmarks/README.md) 6N nodes change η by ≤ 7e-6 relative at N = 10,
+        below the saturation floor, at half the cost.
     dimensional
         SI inputs this object was built from (provenance), or ``None``.
 
@@ -171,7 +173,7 @@ class FlagParams:
     @property
     def quad_nodes(self) -> int:
         """Number of Gauss–Legendre nodes actually used."""
-        return self.n_quad if self.n_quad is not None else max(80, 12 * self.n_modes)
+        return self.n_quad if self.n_quad is not None else max(40, 6 * self.n_modes)
 
     @classmethod
     def from_dimensional(
@@ -609,7 +611,12 @@ class SolverOptions:
     Parameters
     ----------
     dt
-        RK4 time step in flow units L/U∞ (MODEL.md §5.4); default 0.01.
+        RK4 time step in flow units L/U∞, or ``None`` (default) for a step
+        chosen by measured accuracy (benchmarks/README.md): 0.03 when no pair
+        switches, 0.008 with SSHI pairs (each inversion makes the high modes
+        ring into the next trigger, so the switch times need the finer step),
+        and never above half the RK4 stability limit 2.8/ω_N. See
+        :func:`piezoflag.integrate.default_time_step`.
     t_max
         Longest simulated time; the run reports ``saturated=False`` if the
         cycle has not converged by then. Default 1500.
@@ -647,7 +654,7 @@ class SolverOptions:
     0.005
     """
 
-    dt: float = 0.01
+    dt: float | None = None
     t_max: float = 1500.0
     t_min: float = 40.0
     saturation_tol: float = 1e-5
@@ -662,14 +669,15 @@ class SolverOptions:
     rtol: float = 1e-9
 
     def __post_init__(self) -> None:
-        check_range(
-            "dt",
-            self.dt,
-            low=0.0,
-            high=0.2,
-            low_open=True,
-            hint="RK4 on this model is accurate for dt <= 0.02.",
-        )
+        if self.dt is not None:
+            check_range(
+                "dt",
+                self.dt,
+                low=0.0,
+                high=0.2,
+                low_open=True,
+                hint="dt=None picks an accurate step automatically.",
+            )
         check_range("t_max", self.t_max, low=0.0, high=1e7, low_open=True)
         check_range("t_min", self.t_min, low=0.0, high=float(self.t_max))
         check_range(
