@@ -18,8 +18,17 @@ from .circuits import p_standard as p_standard
 from .circuits import sshi_max_power_ratio as sshi_max_power_ratio
 from .circuits import sshi_optimum as sshi_optimum
 from .circuits import sshi_power_ratio as sshi_power_ratio
+from .claims import Claim as Claim
+from .claims import evaluate_claims as evaluate_claims
+from .electrode import ElectrodeOptimum as ElectrodeOptimum
+from .electrode import ElectrodePrediction as ElectrodePrediction
+from .electrode import optimize_electrode as optimize_electrode
+from .electrode import predict_electrode as predict_electrode
 from .errors import IntegrationError as IntegrationError
 from .errors import PiezoflagError as PiezoflagError
+from .figures import FIGURES as FIGURES
+from .figures import load_figure_data as load_figure_data
+from .figures import make_figure as make_figure
 from .galerkin import GalerkinBasis as GalerkinBasis
 from .galerkin import build_basis as build_basis
 from .integrate import Solution as Solution
@@ -41,6 +50,7 @@ from .params import inversion_from_q_i as inversion_from_q_i
 from .params import q_i_from_inversion as q_i_from_inversion
 from .prescribed import PrescribedResult as PrescribedResult
 from .prescribed import simulate_prescribed as simulate_prescribed
+from .report import reproduce as reproduce
 from .stability import LinearMode as LinearMode
 from .stability import StabilityThreshold as StabilityThreshold
 from .stability import critical_velocity as critical_velocity
@@ -57,11 +67,15 @@ from .units import to_si as to_si
 
 __all__ = [
     "CONVENTIONS",
+    "FIGURES",
     "PAPER_FLAG",
     "TABLE2",
     "Case",
+    "Claim",
     "Device",
+    "ElectrodeOptimum",
     "ElectrodePair",
+    "ElectrodePrediction",
     "FlagParams",
     "FlagSystem",
     "GalerkinBasis",
@@ -86,17 +100,23 @@ __all__ = [
     "clamped_free_roots",
     "critical_velocity",
     "eigenvalues",
+    "evaluate_claims",
     "inversion_from_q_i",
     "leading_mode",
     "limit_cycle",
     "load_case",
+    "load_figure_data",
+    "make_figure",
     "mode_shapes",
     "open_store",
     "optimize",
+    "optimize_electrode",
     "p_sshi",
     "p_standard",
     "parse_case",
+    "predict_electrode",
     "q_i_from_inversion",
+    "reproduce",
     "simulate",
     "simulate_prescribed",
     "sshi_max_power_ratio",
