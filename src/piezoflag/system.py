@@ -343,16 +343,3 @@ class FlagSystem:
         yp1 = float(self.basis.tip_slope @ q)
         th = yp1 + yp1**3 / 6.0 if self.flag.nonlinear else yp1
         return float(self.basis.tip @ q), th
-
-
-def default_pairs(alpha: float = 0.0, beta: float = 1.0) -> tuple[ElectrodePair, ...]:
-    """One full-length pair on a standard load (the seed's configuration)."""
-    return (ElectrodePair(circuit=StandardCircuit(alpha=alpha, beta=beta)),)
-
-
-def build_system(
-    flag: FlagParams, pairs: Sequence[ElectrodePair] | None = None
-) -> FlagSystem:
-    """Convenience constructor, ``pairs=None`` means no electrodes."""
-    return FlagSystem(flag, tuple(pairs or ()))
-

@@ -169,8 +169,9 @@ def test_switch_log_and_timing_options() -> None:
     §2.6 predicts at weak coupling (voltage-peak trigger ≈ −34 % at x ≈ 3.56;
     a delay of +0.1 rad ≈ +2.9 %)."""
     alpha, beta = 0.05, 3.0
-    base = limit_cycle(FLAG6, [ElectrodePair(circuit=SSHICircuit(alpha=alpha, beta=beta))],
-                       OPTS)
+    base = limit_cycle(
+        FLAG6, [ElectrodePair(circuit=SSHICircuit(alpha=alpha, beta=beta))], OPTS
+    )
     sol = base.solution
     ev = sol.events[-6:]
     g = SSHICircuit(alpha=alpha, beta=beta).gamma_inv
@@ -179,21 +180,40 @@ def test_switch_log_and_timing_options() -> None:
     # each switch sits at an extremum of θ(1): θ̇(1) changes sign there
     th_rate = np.interp(ev[:, 0], sol.t, sol.tip_angle_rate)
     assert np.max(np.abs(th_rate)) < 2e-3 * np.max(np.abs(sol.tip_angle_rate))
-    volt = limit_cycle(FLAG6, [ElectrodePair(circuit=SSHICircuit(
-        alpha=alpha, beta=beta, trigger="voltage"))], OPTS)
+    volt = limit_cycle(
+        FLAG6,
+        [ElectrodePair(circuit=SSHICircuit(alpha=alpha, beta=beta, trigger="voltage"))],
+        OPTS,
+    )
     assert volt.switches_per_period == (2.0,)
     assert volt.power / base.power < 0.8
     delay = 0.1 / base.omega
-    late = limit_cycle(FLAG6, [ElectrodePair(circuit=SSHICircuit(
-        alpha=alpha, beta=beta, switch_delay=delay))], OPTS)
+    late = limit_cycle(
+        FLAG6,
+        [
+            ElectrodePair(
+                circuit=SSHICircuit(alpha=alpha, beta=beta, switch_delay=delay)
+            )
+        ],
+        OPTS,
+    )
     assert late.power / base.power - 1 == pytest.approx(0.029, abs=0.01)
     d_ev = late.solution.events[-4:, 0]
     ref = base.solution.events[-40:, 0]
     # the delayed switches sit `delay` after the base switches (same cycle phase)
     shift = np.min(np.abs(d_ev[:, None] - ref[None, :] - delay), axis=1)
     assert np.max(shift) < 0.05
-    lock = limit_cycle(FLAG6, [ElectrodePair(circuit=SSHICircuit(
-        alpha=alpha, beta=beta, lockout=0.75 / base.frequency))], OPTS)
+    lock = limit_cycle(
+        FLAG6,
+        [
+            ElectrodePair(
+                circuit=SSHICircuit(
+                    alpha=alpha, beta=beta, lockout=0.75 / base.frequency
+                )
+            )
+        ],
+        OPTS,
+    )
     gaps = np.diff(lock.solution.events[:, 0])
     assert np.min(gaps) >= 0.75 / base.frequency - 1e-9
 
@@ -202,8 +222,9 @@ def test_resolved_switch_converges_to_ideal_in_coupled_flag() -> None:
     """sshi-rlc → sshi as Γ grows, in the coupled flag at weak coupling, with
     the first-order excess of CIRCUITS.md §2.4 (≈ 0.55 ω/Γ at Q_i = 1.9)."""
     alpha, beta = 0.05, 3.0
-    ideal = limit_cycle(FLAG6, [ElectrodePair(circuit=SSHICircuit(alpha=alpha, beta=beta))],
-                        OPTS)
+    ideal = limit_cycle(
+        FLAG6, [ElectrodePair(circuit=SSHICircuit(alpha=alpha, beta=beta))], OPTS
+    )
     gammas = np.array([60.0, 120.0, 240.0])
     exc = []
     for G in gammas:
