@@ -30,7 +30,6 @@ from .params import (
     FlagParams,
     SSHICircuit,
     SSHIRLCCircuit,
-    StandardCircuit,
 )
 
 __all__ = ["FlagSystem"]
