@@ -33,21 +33,26 @@ def default_time_step(system: FlagSystem) -> float:
     """The RK4 step used when ``SolverOptions.dt`` is ``None``.
 
     0.03 without switching circuits, 0.008 with SSHI pairs, and never above
-    half the RK4 stability limit 2.8/ω_N, with ω_N = λ_N²/(U*√(1 + 𝓜))
-    the highest modal frequency (MODEL.md §5.4).
+    0.6 × the RK4 stability limit 2.8/ω_N, with ω_N = λ_N²/(U*√(1 + 𝓜))
+    the highest modal frequency (MODEL.md §5.4): at U* = 14.5 the cap is
+    0.029 for N = 10 and 0.012 for N = 16.
 
     Examples
     --------
     >>> from piezoflag.params import FlagParams
-    >>> default_time_step(FlagSystem(FlagParams(u_star=14.5, m_star=0.67, h_star=0.3)))
+    >>> flag = FlagParams(u_star=14.5, m_star=0.67, h_star=0.3, n_modes=8)
+    >>> default_time_step(FlagSystem(flag))
     0.03
+    >>> round(default_time_step(FlagSystem(flag.__class__(
+    ...     u_star=14.5, m_star=0.67, h_star=0.3, n_modes=10))), 4)
+    0.0294
     """
     f = system.flag
     switching = any(p.circuit.kind != "standard" for p in system.pairs)
     dt = DT_SWITCHING if switching else DT_NO_SWITCH
     lam_n = float(system.basis.lam[-1])
     omega_n = lam_n**2 / (f.u_star * np.sqrt(1.0 + f.added_mass))
-    return float(min(dt, 0.5 * 2.8 / omega_n))
+    return float(min(dt, 0.6 * 2.8 / omega_n))
 
 FloatArray = NDArray[np.float64]
 
@@ -204,7 +209,7 @@ def simulate(
     >>> from piezoflag.params import FlagParams
     >>> sysm = FlagSystem(FlagParams(u_star=14.5, m_star=0.67, h_star=0.3, n_modes=4))
     >>> sol = simulate(sysm, SolverOptions(t_max=5.0, t_min=1.0))
-    >>> sol.status.name, float(sol.t[-1])
+    >>> sol.status.name, round(sol.t_end, 12)
     ('T_MAX', 5.0)
     """
     opts = options if options is not None else SolverOptions()

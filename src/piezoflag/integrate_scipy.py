@@ -35,6 +35,7 @@ otherwise be detected again as a crossing.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -138,10 +139,10 @@ def simulate_scipy(system: FlagSystem, opts: SolverOptions, x0: FloatArray) -> S
     --------
     >>> from piezoflag.params import FlagParams
     >>> sysm = FlagSystem(FlagParams(u_star=14.5, m_star=0.67, h_star=0.3, n_modes=4))
-    >>> sol = simulate_scipy(sysm, SolverOptions(t_max=5.0, t_min=1.0),
+    >>> sol = simulate_scipy(sysm, SolverOptions(dt=0.01, t_max=5.0, t_min=1.0),
     ...                      sysm.initial_state())
-    >>> sol.status.name, float(sol.t[-1]), sol.cycles.shape[1]
-    ('T_MAX', 5.0, 5)
+    >>> sol.status.name, round(sol.t_end, 12), float(sol.t[-1]), sol.cycles.shape[1]
+    ('T_MAX', 5.0, 5.0, 5)
     """
     nm, npair = system.n_modes, system.n_pairs
     base = 2 * nm + 2 * npair
@@ -215,6 +216,10 @@ def simulate_scipy(system: FlagSystem, opts: SolverOptions, x0: FloatArray) -> S
     def trigger_value(p: int, x: FloatArray) -> float:
         return float(dtheta(x)[p] if pairs[p].trigger == 0 else x[2 * nm + p])
 
+    if opts.dt is None:
+        from .integrate import default_time_step
+
+        opts = dataclasses.replace(opts, dt=default_time_step(system))
     # -- outputs ------------------------------------------------------------------
     stride_dt = opts.dt * opts.record_stride
     n_grid = math.floor(opts.t_max / stride_dt + 1e-9) + 1

@@ -596,7 +596,7 @@ def integrate(
     if not deriv(x, closed, k1, aux, sc, phi, dphi, ddphi, w, Phi, B, C, lam4, es,
                  ec, pp, work):
         return STATUS_SINGULAR, 0, 0, 0, t, x, 0
-    grid_next = t0 + dt
+    grid_next = min(t0 + dt, t_max)
     n_steps = 0
     n_rec = 0
     rec[0, :] = x
@@ -846,8 +846,10 @@ def integrate(
         if abs(grid_next - t) <= 1e-9 * dt:
             t = grid_next
             n_steps += 1
-            grid_next = t0 + (n_steps + 1) * dt
-            if n_steps % stride == 0 and n_rec < max_rec:
+            # the last step is shortened so that the run ends exactly at t_max
+            on_grid = abs(t - (t0 + n_steps * dt)) <= 1e-9 * dt
+            grid_next = min(t0 + (n_steps + 1) * dt, t_max)
+            if on_grid and n_steps % stride == 0 and n_rec < max_rec:
                 rec[n_rec, :] = x
                 rec_t[n_rec] = t
                 n_rec += 1
