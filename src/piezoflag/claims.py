@@ -160,11 +160,13 @@ def _c1_c2(ds: Any) -> list[Claim]:
         ok1,
         f"measured ratio {ratio:.3f} ({'inside' if ok1 else 'outside'} [1.6, 2.4]). "
         f"The closed form for a sinusoidal Delta theta gives {weak:.3f}; the standard "
-        "optimum matches its closed form (Fig. 2), the SSHI one falls below it. A "
-        "measured contributor: theta(L) is slightly flattened (its first harmonic is "
-        "1.03x its half swing), which lowers the inversion share (set by the swing) "
-        "against the resistive share (set by the first harmonic); by that scaling it "
-        "accounts for about 0.06 of the gap, the rest is not isolated.",
+        "optimum matches its closed form (Fig. 2), the SSHI one falls below it. The "
+        "gap is the non-sinusoidal waveform of the large-amplitude cycle (A = 0.71), "
+        "not the coupling: the coupled SSHI/standard power ratio equals that of the "
+        "prescribed-motion circuit driven by the simulated theta(L, t) itself to "
+        "0.2 % (at beta = 3: 3.24, against 3.52 for a sine), and near threshold "
+        "(U* = 13, A = 0.18) it matches the sinusoidal closed form to 0.9 % "
+        "(tests/validation/test_coupled_circuits.py::test_weak_coupling_sshi_gain).",
     )
     ok2 = b["sshi_rlc"] > b["standard"] and abs(b["standard"] / 0.9 - 1) <= 0.15
     c2 = _claim(
