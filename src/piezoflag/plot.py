@@ -121,7 +121,7 @@ def plot_fig2(ds: Any) -> Any:
     """Fig. 2: η(β), optimum of each curve, weak-coupling closed forms."""
     plt = _plt()
     fig, ax = plt.subplots(figsize=(6.5, 4.5))
-    for c in ds.circuit.values:
+    for k, c in enumerate(ds.circuit.values):
         d = ds.sel(circuit=c)
         col, lab = _COLORS[str(c)], _LABELS[str(c)]
         _scan(
@@ -142,7 +142,8 @@ def plot_fig2(ds: Any) -> Any:
                 f"β={float(d.opt_beta):.2f}\nη={float(d.opt_efficiency):.2e}",
                 (float(d.opt_beta), float(d.opt_efficiency)),
                 fontsize=7,
-                xytext=(4, 4),
+                # stagger the labels: the ideal and resolved SSHI optima coincide
+                xytext=(6, 4 - 22 * k),
                 textcoords="offset points",
                 color=col,
             )
