@@ -200,7 +200,7 @@ def bench_point(tuned: dict[str, SolverOptions], nq_tuned: int) -> None:
                     "kind": kind,
                     "beta": beta,
                     "options": label,
-                    "dt": opts.dt,
+                    "dt": lc.solution.options.dt,
                     "n_quad": flag.quad_nodes,
                     "seconds": el,
                     "t_end": lc.t_end,
@@ -209,8 +209,9 @@ def bench_point(tuned: dict[str, SolverOptions], nq_tuned: int) -> None:
                     "status": lc.status.name,
                 }
                 rows.append(row)
+                dt_txt = f"{opts.dt:g}" if opts.dt is not None else "auto"
                 print(
-                    f"N={n_modes:2d} {kind:8s} beta={beta:4.1f} {label:7s} dt={opts.dt:<6g}"
+                    f"N={n_modes:2d} {kind:8s} beta={beta:4.1f} {label:7s} dt={dt_txt:<6}"
                     f" n_q={flag.quad_nodes:3d}: {el:6.2f} s (t_end {lc.t_end:6.1f})"
                     f"  eta err {err:.1e}  A err {erra:.1e}  {lc.status.name}",
                     flush=True,

@@ -165,10 +165,23 @@ class SweepSpec:
         return {a.name: a for a in self.axes}
 
     @property
+    def effective_chain_length(self) -> int:
+        """Chain length actually used along the last dim.
+
+        The last dim is cut into ceil(n/chain_length) chains of equal length
+        (the last one shorter), e.g. 25 points with ``chain_length=8`` give
+        7, 7, 7, 4 rather than 8, 8, 8, 1: workers get balanced loads. It
+        depends on the spec only, never on the workers.
+        """
+        n = self.shape[-1]
+        n_chains = -(-n // self.chain_length)
+        return -(-n // n_chains)
+
+    @property
     def chunk_shape(self) -> tuple[int, ...]:
         """Storage chunk: one chain (1 along every dim but the last)."""
         shp = self.shape
-        return (*(1 for _ in shp[:-1]), min(self.chain_length, shp[-1]))
+        return (*(1 for _ in shp[:-1]), self.effective_chain_length)
 
     @property
     def uses_continuation(self) -> bool:
@@ -197,7 +210,7 @@ class SweepSpec:
     def chains(self) -> list[list[tuple[int, ...]]]:
         """Chains of grid indices; fixed by the spec, never by the workers."""
         shp = self.shape
-        L = self.chain_length
+        L = self.effective_chain_length
         out = []
         for head in itertools.product(*(range(n) for n in shp[:-1])):
             for start in range(0, shp[-1], L):
