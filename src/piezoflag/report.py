@@ -100,8 +100,9 @@ def write_report(
         "",
         f"piezoflag {__version__}, resolution **{meta['resolution']}**; figure data "
         f"computed in {sum(meta['figure_seconds'].values()):.0f} s; this reproduce run "
-        f"took {meta['total_seconds']:.0f} s in all. Paper operating point U* = 14.5, M* = 0.67, "
-        "H* = 0.3, C_d = 1.8, N = 10 modes, full-length electrode unless stated.",
+        f"took {meta['total_seconds']:.0f} s in all. Paper operating point "
+        "U* = 14.5, M* = 0.67, H* = 0.3, C_d = 1.8, N = 10 modes, "
+        "full-length electrode unless stated.",
         "",
         "Verdicts: " + ", ".join(f"{v}: {n}" for v, n in counts.items() if n) + ".",
         "",
