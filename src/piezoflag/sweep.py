@@ -185,6 +185,38 @@ def _run(
         n_state=_n_state(flag, len(pairs), spec),
         overwrite=overwrite,
     )
+    try:
+        _drive(
+            st,
+            flag,
+            pairs,
+            solver,
+            spec,
+            scheduler=scheduler,
+            dask_local=dask_local,
+            workers=workers,
+            progress=progress,
+            label=label,
+        )
+    finally:
+        st.release()
+    return st
+
+
+def _drive(
+    st: SweepStore,
+    flag: FlagParams,
+    pairs: tuple[ElectrodePair, ...],
+    solver: SolverOptions,
+    spec: SweepSpec,
+    *,
+    scheduler: str | None,
+    dask_local: int | None,
+    workers: int | None,
+    progress: bool,
+    label: str,
+) -> None:
+    """Compute the missing points of ``st``, chain by chain (see :func:`_run`)."""
     todo = []
     for chain in spec.chains():
         rest = [k for k, idx in enumerate(chain) if not st.done[idx]]
@@ -194,7 +226,7 @@ def _run(
     failed_codes = [STATUS_NAMES.index(n) for n in FAILED_STATUSES]
     n_failed = int(np.isin(st.mem["status"][st.done], failed_codes).sum())
     if not todo:
-        return st
+        return
     run_id = st.begin_run()
     backend = make_backend(
         scheduler=scheduler, dask_local=dask_local, workers=workers, n_tasks=len(todo)
@@ -258,7 +290,7 @@ def _run(
                             raise
                         recover([(c, pos + 1, (*args[:3], x0))])
                         break
-    return st
+    st.consolidate()
 
 
 def sweep(

@@ -36,6 +36,7 @@ import json
 import math
 import os
 import shutil
+import warnings
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -221,8 +222,50 @@ class SweepStore:
             for name, (dt, fill, extra) in self.layout.items()
         }
         self.group: Any = None
+        self._lock: Path | None = None
         if self.path is not None:
-            self._open(overwrite)
+            self._acquire_lock()
+            try:
+                self._open(overwrite)
+            except BaseException:
+                self.release()
+                raise
+
+    # -- single writer ------------------------------------------------------
+
+    def _acquire_lock(self) -> None:
+        """Refuse a second process writing the same store (``.NAME.lock`` beside it).
+
+        A lock left by a process that no longer exists (SIGKILL, crash) is taken
+        over, so an interrupted sweep resumes with no manual step.
+        """
+        if self.path is None:
+            return
+        lock = self.path.parent / f".{self.path.name}.lock"
+        lock.parent.mkdir(parents=True, exist_ok=True)
+        try:
+            owner = int(lock.read_text().strip() or "0")
+        except (FileNotFoundError, ValueError):
+            owner = 0
+        if owner and owner != os.getpid() and _alive(owner):
+            raise ValueError(
+                f"store {str(self.path)!r} is being written by another piezoflag "
+                f"process (PID {owner}); wait for it to finish, or delete "
+                f"{str(lock)!r} if that process is gone."
+            )
+        lock.write_text(str(os.getpid()))
+        self._lock = lock
+
+    def release(self) -> None:
+        """Drop the writer lock (idempotent)."""
+        if self._lock is None:
+            return
+        try:
+            if self._lock.read_text().strip() == str(os.getpid()):
+                self._lock.unlink()
+        except FileNotFoundError:
+            pass
+        self._lock = None
 
     # -- shapes -------------------------------------------------------------
 
@@ -325,8 +368,20 @@ class SweepStore:
             a.attrs.update(attrs)
         os.replace(tmp, p)
         self.group = zarr.open_group(str(p), mode="r+")
+        self.consolidate()
 
     # -- runs and points ----------------------------------------------------
+
+    def consolidate(self) -> None:
+        """Consolidate the Zarr metadata, so that ``xarray.open_zarr`` opens the
+        store without falling back (and warning). Called when a run ends; an
+        interrupted run leaves the store readable, unconsolidated."""
+        if self.group is None or self.path is None:
+            return
+        with warnings.catch_warnings():
+            # zarr 3 marks consolidated metadata as outside its spec; xarray reads it
+            warnings.simplefilter("ignore", UserWarning)
+            zarr.consolidate_metadata(str(self.path))
 
     def begin_run(self) -> int:
         """Count a new run (resume) and return its number (1, 2, ...)."""
@@ -336,6 +391,7 @@ class SweepStore:
         meta = dict(self.group.attrs["piezoflag"])
         meta["runs"] = int(meta.get("runs", 0)) + 1
         self.group.attrs["piezoflag"] = meta
+        self.consolidate()  # keep the consolidated copy of the attrs in sync
         return meta["runs"]
 
     @property
@@ -395,6 +451,7 @@ class SweepStore:
         meta = dict(self.group.attrs["piezoflag"])
         meta[key] = _jsonable(value)
         self.group.attrs["piezoflag"] = meta
+        self.consolidate()
 
     def get_meta(self, key: str, default: Any = None) -> Any:
         """Read an entry of the root metadata."""
@@ -407,6 +464,17 @@ class SweepStore:
     def dataset(self) -> xr.Dataset:
         """The sweep as an :class:`xarray.Dataset` (module docs of sweep)."""
         return _to_dataset(self.spec, self.mem, self.fingerprint, self.n_pairs)
+
+
+def _alive(pid: int) -> bool:
+    """Whether a process with this PID exists."""
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
 
 
 def _write_coord(g: Any, axis: Axis, dim: str) -> None:

@@ -229,3 +229,33 @@ def test_cli_sweep_export_and_errors(tmp_path, capsys, reference):
     assert "does not exist" in capsys.readouterr().err
     assert main(["export", str(store)]) == 2
     assert "--netcdf" in capsys.readouterr().err
+
+
+def test_second_writer_is_refused_and_stale_lock_taken_over(tmp_path, reference):
+    """One writer per store: a live process's lock is refused with a clear
+    error; a lock left by a dead process (SIGKILL) is taken over. The finished
+    store opens in xarray with consolidated metadata, without a warning."""
+    import subprocess
+    import sys
+    import warnings
+
+    path = tmp_path / "s.zarr"
+    lock = tmp_path / ".s.zarr.lock"
+    sleeper = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(60)"])
+    try:
+        lock.write_text(str(sleeper.pid))
+        with pytest.raises(
+            ValueError, match=f"another piezoflag process \\(PID {sleeper.pid}"
+        ):
+            sweep((FLAG, PAIRS, OPTS), store=path, workers=1, progress=False, **AXES)
+    finally:
+        sleeper.kill()
+        sleeper.wait()
+    # the owner is gone: its lock is stale and the sweep proceeds
+    ds = sweep((FLAG, PAIRS, OPTS), store=path, workers=1, progress=False, **AXES)
+    assert_same_results(reference, ds)
+    assert not lock.exists()
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        raw = xr.open_zarr(path)
+    assert "piezoflag" in raw.attrs

@@ -60,6 +60,14 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
     except BrokenPipeError:  # output piped into `head` and the like
         return 0
+    except KeyboardInterrupt:
+        # Ctrl-C: finished sweep points are already in the store
+        print(
+            f"piezoflag {args.command}: interrupted; rerun the same command to "
+            "resume (a sweep store keeps every finished point).",
+            file=sys.stderr,
+        )
+        return 130
 
 
 if __name__ == "__main__":  # pragma: no cover

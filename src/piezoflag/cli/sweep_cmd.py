@@ -167,8 +167,8 @@ def run_sweep(args: argparse.Namespace) -> int:
         ("grid", " x ".join(f"{d}: {n}" for d, n in ds.sizes.items() if d != "pair")),
         (
             "points",
-            f"{int(ds.done.sum())} done, {failed} failed, {now} computed by "
-            f"the latest run",
+            f"{int(ds.done.sum())} done, {failed} failed; {now} computed by run "
+            f"#{runs}, the last run that computed points",
         ),
         (
             "wall time",
