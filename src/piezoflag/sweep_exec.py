@@ -36,7 +36,7 @@ import numpy as np
 
 from .limit_cycle import limit_cycle
 from .params import ElectrodePair, FlagParams, SolverOptions
-from .sweep_store import FAILED_STATUSES, PAIR_VARS
+from .sweep_store import FAILED_STATUSES, FLOAT_VARS, PAIR_VARS
 
 __all__ = ["Backend", "Progress", "make_backend", "run_point"]
 
@@ -115,23 +115,7 @@ def error_record(
 ) -> dict[str, Any]:
     """Record of a point whose computation raised."""
     nan = math.nan
-    rec: dict[str, Any] = dict.fromkeys(
-        (
-            "amplitude",
-            "frequency",
-            "omega",
-            "power",
-            "efficiency",
-            "switch_loss",
-            "power_fluid",
-            "power_drag",
-            "balance_residual",
-            "tip_slope_max",
-            "tip_angle_max",
-            "t_end",
-        ),
-        nan,
-    )
+    rec: dict[str, Any] = dict.fromkeys(FLOAT_VARS, nan)
     rec.update({v: (nan,) * n_pairs for v in PAIR_VARS})
     rec.update(
         n_cycles=-1,
