@@ -20,6 +20,7 @@ Backends
 
 from __future__ import annotations
 
+import abc
 import concurrent.futures as cf
 import math
 import multiprocessing
@@ -141,19 +142,19 @@ def is_failed(record: dict[str, Any]) -> bool:
 # ---------------------------------------------------------------------------
 
 
-class Backend:
+class Backend(abc.ABC):
     """Common interface: submit tasks, wait for the first to finish."""
 
     name = "base"
     n_workers = 1
 
+    @abc.abstractmethod
     def submit(self, fn: Callable[..., Any], args: tuple[Any, ...], key: str) -> Any:
         """Start ``fn(*args)``; return a handle."""
-        raise NotImplementedError
 
+    @abc.abstractmethod
     def wait_first(self, pending: Iterable[Any]) -> list[Any]:
         """Block until at least one handle finished; return the finished ones."""
-        raise NotImplementedError
 
     def result(self, handle: Any) -> Any:
         """The task's return value (re-raises its exception)."""
@@ -163,10 +164,10 @@ class Backend:
         """Whether ``exc`` means "resubmit" (the backend itself broke)."""
         return False
 
-    def restart(self) -> None:
+    def restart(self) -> None:  # noqa: B027 - optional hook, no-op by default
         """Rebuild the backend after a recoverable failure."""
 
-    def close(self) -> None:
+    def close(self) -> None:  # noqa: B027 - optional hook, no-op by default
         """Release workers."""
 
     def __enter__(self) -> Backend:
