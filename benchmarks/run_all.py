@@ -111,20 +111,7 @@ def bench_rhs() -> None:
         b = sysm.basis
         x = 0.1 * rng.standard_normal(sysm.n_state)
         nqq = b.w.size
-        common = (
-            sysm.scalars(),
-            b.phi,
-            b.dphi,
-            b.ddphi,
-            b.w,
-            b.Phi,
-            b.B,
-            b.C,
-            b.lam4,
-            b.end_slopes,
-            b.end_coef,
-            sysm.pair_table(),
-        )
+        common = sysm.kernel_arrays()
         cl = np.zeros(1, np.bool_)
         w_new = kernels.make_work(n_modes, nqq, 1, b.end_slopes.shape[0])
         w_old = np.zeros((9 + 4 * n_modes + 2, max(nqq, 4 * n_modes + 3)))
@@ -461,8 +448,13 @@ def _engine_sweep(workers: int, ref: dict) -> dict[str, Any]:
         f"{label:52s}: {n:2d} pts {wall:6.1f} s wall  max eta err {max(errs):.1e}",
         flush=True,
     )
-    return {"label": label, "points": n, "wall": wall, "max_eta_err": max(errs),
-            "s_per_point": wall / n}
+    return {
+        "label": label,
+        "points": n,
+        "wall": wall,
+        "max_eta_err": max(errs),
+        "s_per_point": wall / n,
+    }
 
 
 def bench_baseline(ref: dict, fig2: dict, quick: bool) -> None:

@@ -54,6 +54,7 @@ def default_time_step(system: FlagSystem) -> float:
     omega_n = lam_n**2 / (f.u_star * np.sqrt(1.0 + f.added_mass))
     return float(min(dt, 0.6 * 2.8 / omega_n))
 
+
 FloatArray = NDArray[np.float64]
 
 
@@ -172,7 +173,9 @@ class Solution:
 
 def _raise_or_return(sol: Solution, raise_on_failure: bool) -> Solution:
     if raise_on_failure and sol.status not in (
-        Status.SATURATED, Status.DECAYED, Status.STATIONARY
+        Status.SATURATED,
+        Status.DECAYED,
+        Status.STATIONARY,
     ):
         raise IntegrationError(sol.message)
     return sol
@@ -255,18 +258,7 @@ def simulate(
         opts.saturation_tol,
         opts.saturation_cycles,
         opts.blowup_amplitude,
-        system.scalars(),
-        b.phi,
-        b.dphi,
-        b.ddphi,
-        b.w,
-        b.Phi,
-        b.B,
-        b.C,
-        b.lam4,
-        b.end_slopes,
-        b.end_coef,
-        system.pair_table(),
+        *system.kernel_arrays(),
         b.tip,
         rec,
         rec_t,

@@ -72,10 +72,21 @@ def _windows_match(cyc, k, W, npair, tol):  # pragma: no cover - compiled
     okP = abs(p1 - p0) <= tol * abs(p1) or (p1 == 0.0 and p0 == 0.0)
     return okA and okP
 
+
 # Columns of the pair table (see FlagSystem.pair_table).
 (
-    _KIND, _KC, _BETA, _GAMINV, _GAM, _ZETA,
-    _TRIG, _DELAY, _LOCK, _HYST, _SUB, _ELL,
+    _KIND,
+    _KC,
+    _BETA,
+    _GAMINV,
+    _GAM,
+    _ZETA,
+    _TRIG,
+    _DELAY,
+    _LOCK,
+    _HYST,
+    _SUB,
+    _ELL,
 ) = range(12)
 
 # Cycle record columns.
@@ -123,8 +134,23 @@ _FAST = {"reassoc", "contract"}
 
 @njit(cache=True, fastmath=_FAST)
 def deriv(
-    x, closed, dx, aux, sc, phi, dphi, ddphi, w, Phi, B, C, lam4,
-    end_slopes, end_coef, pp, work,
+    x,
+    closed,
+    dx,
+    aux,
+    sc,
+    phi,
+    dphi,
+    ddphi,
+    w,
+    Phi,
+    B,
+    C,
+    lam4,
+    end_slopes,
+    end_coef,
+    pp,
+    work,
 ):  # pragma: no cover - compiled
     """Fill ``dx`` = dX/dt and ``aux`` = (g, ġ, Δθ) per pair; return ok flag.
 
@@ -391,8 +417,10 @@ def deriv(
         for m in range(nq):
             a = yp[m]
             pw[m] = 0.0
-            mf_power += w[m] * Mc * (
-                -a * a * yd[m] * ydd[m] + a * (yd[m] * yqdd[m] - xd2[m] * ydd[m])
+            mf_power += (
+                w[m]
+                * Mc
+                * (-a * a * yd[m] * ydd[m] + a * (yd[m] * yqdd[m] - xd2[m] * ydd[m]))
             )
     dx[base] = -(mf_power + lin_fluid_power + drag_power + fluid_power_nodes)
     dx[base + 1] = -drag_power
@@ -452,9 +480,9 @@ def eval_rhs(system, x, closed=None):
     work = make_work(system.n_modes, b.w.size, npair, b.end_slopes.shape[0])
     dx = np.zeros(system.n_state)
     aux = np.zeros(3 * max(npair, 1))
-    ok = deriv(np.asarray(x, dtype=np.float64), cl, dx, aux, system.scalars(), b.phi,
-               b.dphi, b.ddphi, b.w, b.Phi, b.B, b.C, b.lam4, b.end_slopes,
-               b.end_coef, system.pair_table(), work)
+    ok = deriv(
+        np.asarray(x, dtype=np.float64), cl, dx, aux, *system.kernel_arrays(), work
+    )
     if not ok:
         raise np.linalg.LinAlgError("singular mass matrix in the compiled RHS")
     return dx, aux
@@ -506,23 +534,49 @@ def _hermite_root(h, f0, d0, f1, d1):  # pragma: no cover - compiled
 
 
 @njit(cache=True)
-def _rk4(x, k1, h, closed, out, k2, k3, k4, xt, aux, sc, phi, dphi, ddphi, w, Phi,
-         B, C, lam4, es, ec, pp, work):  # pragma: no cover - compiled
+def _rk4(
+    x,
+    k1,
+    h,
+    closed,
+    out,
+    k2,
+    k3,
+    k4,
+    xt,
+    aux,
+    sc,
+    phi,
+    dphi,
+    ddphi,
+    w,
+    Phi,
+    B,
+    C,
+    lam4,
+    es,
+    ec,
+    pp,
+    work,
+):  # pragma: no cover - compiled
     n = x.size
     for i in range(n):
         xt[i] = x[i] + 0.5 * h * k1[i]
-    if not deriv(xt, closed, k2, aux, sc, phi, dphi, ddphi, w, Phi, B, C, lam4, es,
-                 ec, pp, work):
+    if not deriv(
+        xt, closed, k2, aux, sc, phi, dphi, ddphi, w, Phi, B, C, lam4, es, ec, pp, work
+    ):
         return False
     for i in range(n):
         xt[i] = x[i] + 0.5 * h * k2[i]
-    if not deriv(xt, closed, k3, aux, sc, phi, dphi, ddphi, w, Phi, B, C, lam4, es,
-                 ec, pp, work):
+    if not deriv(
+        xt, closed, k3, aux, sc, phi, dphi, ddphi, w, Phi, B, C, lam4, es, ec, pp, work
+    ):
         return False
     for i in range(n):
         xt[i] = x[i] + h * k3[i]
-    if not deriv(xt, closed, k4, aux, sc, phi, dphi, ddphi, w, Phi, B, C, lam4, es,
-                 ec, pp, work):
+    if not deriv(
+        xt, closed, k4, aux, sc, phi, dphi, ddphi, w, Phi, B, C, lam4, es, ec, pp, work
+    ):
         return False
     for i in range(n):
         out[i] = x[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
@@ -531,9 +585,35 @@ def _rk4(x, k1, h, closed, out, k2, k3, k4, xt, aux, sc, phi, dphi, ddphi, w, Ph
 
 @njit(cache=True)
 def integrate(
-    x0, t0, dt, t_max, t_min, stride, sat_tol, sat_cycles, blowup,
-    sc, phi, dphi, ddphi, w, Phi, B, C, lam4, es, ec, pp, tip,
-    rec, rec_t, cyc, ev, max_events, stat_tol=1e-3, stat_window=0,
+    x0,
+    t0,
+    dt,
+    t_max,
+    t_min,
+    stride,
+    sat_tol,
+    sat_cycles,
+    blowup,
+    sc,
+    phi,
+    dphi,
+    ddphi,
+    w,
+    Phi,
+    B,
+    C,
+    lam4,
+    es,
+    ec,
+    pp,
+    tip,
+    rec,
+    rec_t,
+    cyc,
+    ev,
+    max_events,
+    stat_tol=1e-3,
+    stat_window=0,
 ):  # pragma: no cover - compiled
     """Integrate from ``x0`` until saturation, blow-up, decay or ``t_max``.
 
@@ -562,8 +642,10 @@ def integrate(
     base = 2 * nm + 2 * npair
     n_acc = n - base
     work = np.zeros(
-        (15 + 4 * nm + max(npair, 1), max(phi.shape[1],
-                                          2 * nm + 3 * max(es.shape[0], 1)))
+        (
+            15 + 4 * nm + max(npair, 1),
+            max(phi.shape[1], 2 * nm + 3 * max(es.shape[0], 1)),
+        )
     )
     x = x0.copy()
     xn = np.empty(n)
@@ -593,8 +675,9 @@ def integrate(
     a_first = -1.0
 
     t = t0
-    if not deriv(x, closed, k1, aux, sc, phi, dphi, ddphi, w, Phi, B, C, lam4, es,
-                 ec, pp, work):
+    if not deriv(
+        x, closed, k1, aux, sc, phi, dphi, ddphi, w, Phi, B, C, lam4, es, ec, pp, work
+    ):
         return STATUS_SINGULAR, 0, 0, 0, t, x, 0
     grid_next = min(t0 + dt, t_max)
     n_steps = 0
@@ -623,12 +706,52 @@ def integrate(
                 hc = math.pi / om_d / pp[p, _SUB]
                 if hc < h:
                     h = hc
-        if not _rk4(x, k1, h, closed, xn, k2, k3, k4, xt, auxs, sc, phi, dphi, ddphi, w,
-                    Phi, B, C, lam4, es, ec, pp, work):
+        if not _rk4(
+            x,
+            k1,
+            h,
+            closed,
+            xn,
+            k2,
+            k3,
+            k4,
+            xt,
+            auxs,
+            sc,
+            phi,
+            dphi,
+            ddphi,
+            w,
+            Phi,
+            B,
+            C,
+            lam4,
+            es,
+            ec,
+            pp,
+            work,
+        ):
             status = STATUS_SINGULAR
             break
-        if not deriv(xn, closed, k1n, auxn, sc, phi, dphi, ddphi, w, Phi, B, C,
-                     lam4, es, ec, pp, work):
+        if not deriv(
+            xn,
+            closed,
+            k1n,
+            auxn,
+            sc,
+            phi,
+            dphi,
+            ddphi,
+            w,
+            Phi,
+            B,
+            C,
+            lam4,
+            es,
+            ec,
+            pp,
+            work,
+        ):
             status = STATUS_SINGULAR
             break
 
@@ -647,8 +770,9 @@ def integrate(
                     if jn != 0.0:
                         jsign[p] = 1.0 if jn > 0 else -1.0
                 elif jn * jsign[p] <= 0.0:
-                    tau = _hermite_root(h, jo, k1[2 * nm + npair + p], jn,
-                                        k1n[2 * nm + npair + p])
+                    tau = _hermite_root(
+                        h, jo, k1[2 * nm + npair + p], jn, k1n[2 * nm + npair + p]
+                    )
                     cand_t[p] = tau
                     cand_kind[p] = 3
                     if tau < t_ev:
@@ -678,8 +802,9 @@ def integrate(
                 tau = _hermite_root(h, s0, d0, s1, d1) if s1 != 0.0 else h
                 # signal value at the extremum, by Hermite on (value, derivative)
                 if pp[p, _TRIG] < 0.5:
-                    val, _dd = _hermite(h, aux[2 * npair + p], s0,
-                                        auxn[2 * npair + p], s1, tau)
+                    val, _dd = _hermite(
+                        h, aux[2 * npair + p], s0, auxn[2 * npair + p], s1, tau
+                    )
                 else:
                     val, _dd = _hermite(h, x[2 * nm + p], s0, xn[2 * nm + p], s1, tau)
                 accept = typ != last_type[p]
@@ -699,8 +824,31 @@ def integrate(
         if t_ev <= h:
             # split the step at the earliest event
             if t_ev > 1e-14 * h:
-                if not _rk4(x, k1, t_ev, closed, xn, k2, k3, k4, xt, auxs, sc, phi,
-                            dphi, ddphi, w, Phi, B, C, lam4, es, ec, pp, work):
+                if not _rk4(
+                    x,
+                    k1,
+                    t_ev,
+                    closed,
+                    xn,
+                    k2,
+                    k3,
+                    k4,
+                    xt,
+                    auxs,
+                    sc,
+                    phi,
+                    dphi,
+                    ddphi,
+                    w,
+                    Phi,
+                    B,
+                    C,
+                    lam4,
+                    es,
+                    ec,
+                    pp,
+                    work,
+                ):
                     status = STATUS_SINGULAR
                     break
             else:
@@ -758,8 +906,25 @@ def integrate(
                     xn[2 * nm + npair + p] = 0.0
                     v_close[p] = xn[iv]
                     e_close[p] = xn[base + 2 + npair + p]
-            if not deriv(xn, closed, k1n, auxn, sc, phi, dphi, ddphi, w, Phi, B, C,
-                         lam4, es, ec, pp, work):
+            if not deriv(
+                xn,
+                closed,
+                k1n,
+                auxn,
+                sc,
+                phi,
+                dphi,
+                ddphi,
+                w,
+                Phi,
+                B,
+                C,
+                lam4,
+                es,
+                ec,
+                pp,
+                work,
+            ):
                 status = STATUS_SINGULAR
                 break
 
@@ -798,8 +963,14 @@ def integrate(
                     cyc[n_cyc, CYC_YMAX] = ymax
                     cyc[n_cyc, CYC_YMIN] = ymin
                     for a in range(n_acc):
-                        val, _dd = _hermite(h, x[base + a], k1[base + a], xn[base + a],
-                                            k1n[base + a], tu)
+                        val, _dd = _hermite(
+                            h,
+                            x[base + a],
+                            k1[base + a],
+                            xn[base + a],
+                            k1n[base + a],
+                            tu,
+                        )
                         cyc[n_cyc, 3 + a] = val
                     for p in range(npair):
                         cyc[n_cyc, 3 + n_acc + p] = nsw[p]

@@ -155,6 +155,29 @@ class FlagSystem:
             ]
         )
 
+    def kernel_arrays(self) -> tuple[FloatArray, ...]:
+        """The model arrays of :func:`piezoflag.kernels.deriv`, in its order.
+
+        ``(scalars, φ, φ', φ'', w, Φ, B, C, λ⁴, end_slopes, end_coef,
+        pair_table)``: everything the compiled right-hand side reads besides
+        the state, built once per integration.
+        """
+        b = self.basis
+        return (
+            self.scalars(),
+            b.phi,
+            b.dphi,
+            b.ddphi,
+            b.w,
+            b.Phi,
+            b.B,
+            b.C,
+            b.lam4,
+            b.end_slopes,
+            b.end_coef,
+            self.pair_table(),
+        )
+
     # -- NumPy reference implementation ----------------------------------------
     def _fields(self, q: FloatArray, qd: FloatArray) -> dict[str, FloatArray]:
         b = self.basis
