@@ -23,15 +23,13 @@ from typing import Any
 
 import numpy as np
 
-from piezoflag.case import PAPER_FLAG
-from piezoflag.limit_cycle import LimitCycle, limit_cycle
-from piezoflag.params import (
-    ElectrodePair,
-    FlagParams,
-    SolverOptions,
-    SSHICircuit,
-    StandardCircuit,
-)
+from piezoflag.analysis.limit_cycle import LimitCycle, limit_cycle
+from piezoflag.case.toml import PAPER_FLAG
+from piezoflag.circuits.electrode import ElectrodePair
+from piezoflag.circuits.sshi import SSHICircuit
+from piezoflag.circuits.standard import StandardCircuit
+from piezoflag.params.flag import FlagParams
+from piezoflag.params.options import SolverOptions
 
 HERE = Path(__file__).resolve().parent
 REFERENCE_FILE = HERE / "reference_fig2.json"

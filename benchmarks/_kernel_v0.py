@@ -11,7 +11,12 @@ import math
 import numpy as np
 from numba import njit
 
-from piezoflag.kernels import _KC, _BETA, _GAM, _ZETA, _ELL, _solve_inplace
+from piezoflag.integrate.kernels import _KC
+from piezoflag.integrate.kernels import _BETA
+from piezoflag.integrate.kernels import _GAM
+from piezoflag.integrate.kernels import _ZETA
+from piezoflag.integrate.kernels import _ELL
+from piezoflag.integrate.kernels import _solve_inplace
 
 
 @njit(cache=True)

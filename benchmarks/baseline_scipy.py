@@ -23,8 +23,8 @@ from collections.abc import Sequence
 
 from _common import BETAS, FLAG, eta_errors, load_reference, pairs, summary
 
-from piezoflag.limit_cycle import limit_cycle
-from piezoflag.params import SolverOptions
+from piezoflag.analysis.limit_cycle import limit_cycle
+from piezoflag.params.options import SolverOptions
 
 BASELINE_OPTIONS = SolverOptions(backend="scipy", rtol=1e-8)
 

@@ -11,10 +11,10 @@ import numpy as np
 import pytest
 from _common import flag_with, pairs
 
-from piezoflag import kernels
-from piezoflag.integrate import simulate
-from piezoflag.params import SolverOptions
-from piezoflag.system import FlagSystem
+from piezoflag.integrate import kernels
+from piezoflag.integrate.simulate import simulate
+from piezoflag.model.system import FlagSystem
+from piezoflag.params.options import SolverOptions
 
 
 @pytest.fixture(scope="module", params=[8, 10])

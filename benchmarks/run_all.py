@@ -40,10 +40,10 @@ from _kernel_v0 import deriv_v0
 from baseline_scipy import baseline_points, subset
 from numba import njit
 
-from piezoflag import kernels
-from piezoflag.limit_cycle import limit_cycle
-from piezoflag.params import SolverOptions
-from piezoflag.system import FlagSystem
+from piezoflag.analysis.limit_cycle import limit_cycle
+from piezoflag.integrate import kernels
+from piezoflag.model.system import FlagSystem
+from piezoflag.params.options import SolverOptions
 
 RESULTS: dict[str, Any] = {}
 VERDICTS: list[str] = []
@@ -424,7 +424,7 @@ def bench_fig2(
 
 def _engine_sweep(workers: int, ref: dict) -> dict[str, Any]:
     """The 50 Fig. 2 points through ``piezoflag.sweep`` with default options."""
-    from piezoflag.sweep import sweep
+    from piezoflag.sweeps.run import sweep
 
     t0 = time.perf_counter()
     errs: list[float] = []
@@ -514,8 +514,11 @@ def bench_baseline(ref: dict, fig2: dict, quick: bool) -> None:
 STARTUP = """
 import time; t0 = time.perf_counter()
 import piezoflag
-from piezoflag.limit_cycle import limit_cycle
-from piezoflag.params import FlagParams, ElectrodePair, SSHICircuit, SolverOptions
+from piezoflag.analysis.limit_cycle import limit_cycle
+from piezoflag.params.flag import FlagParams
+from piezoflag.circuits.electrode import ElectrodePair
+from piezoflag.circuits.sshi import SSHICircuit
+from piezoflag.params.options import SolverOptions
 t1 = time.perf_counter()
 limit_cycle(FlagParams(u_star=14.5, m_star=0.67, h_star=0.3, n_modes=10),
             [ElectrodePair(circuit=SSHICircuit(alpha=0.065, beta=4.0))],
@@ -581,8 +584,8 @@ import resource, sys, time
 sys.path.insert(0, {here!r})
 import numpy as np
 import _common as C
-from piezoflag.limit_cycle import limit_cycle
-from piezoflag.params import SolverOptions
+from piezoflag.analysis.limit_cycle import limit_cycle
+from piezoflag.params.options import SolverOptions
 def hwm():
     for line in open("/proc/self/status"):
         if line.startswith("VmHWM:"):

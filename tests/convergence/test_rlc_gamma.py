@@ -11,9 +11,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from piezoflag.circuits import SineMotion, p_sshi, sshi_optimum
-from piezoflag.params import SSHIRLCCircuit, inversion_from_q_i
-from piezoflag.prescribed import simulate_prescribed
+from piezoflag.circuits.motion import SineMotion
+from piezoflag.circuits.prescribed import simulate_prescribed
+from piezoflag.circuits.sshi import inversion_from_q_i, p_sshi, sshi_optimum
+from piezoflag.circuits.sshi_rlc import SSHIRLCCircuit
 
 RATIOS = np.array([50.0, 100.0, 200.0, 500.0, 1000.0])
 

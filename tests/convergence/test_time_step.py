@@ -20,9 +20,9 @@ from piezoflag import (
     SSHICircuit,
     SSHIRLCCircuit,
     StandardCircuit,
-    limit_cycle,
     simulate,
 )
+from piezoflag.analysis.limit_cycle import limit_cycle
 
 FLAG = FlagParams(u_star=14.5, m_star=0.67, h_star=0.3, n_modes=6)
 

@@ -105,7 +105,11 @@ def cases() -> dict[str, tuple[Any, tuple[Any, ...], dict[str, Any]]]:
         (_pair(0, 1, STD(alpha=0.2, beta=1.0)),),
         {},
     )
-    c["decayed_N6"] = (_flag(6, u_star=10.0), (_pair(0, 1, STD(alpha=0.1, beta=1.0)),), {})
+    c["decayed_N6"] = (
+        _flag(6, u_star=10.0),
+        (_pair(0, 1, STD(alpha=0.1, beta=1.0)),),
+        {},
+    )
     c["scipy_sshi_N4"] = (
         _flag(4),
         (_pair(0, 1, SSHI(alpha=0.2, beta=2.0, q_i=1.9)),),

@@ -11,17 +11,17 @@ import math
 import numpy as np
 import pytest
 
-from piezoflag.circuits import (
+from piezoflag.circuits.sshi import (
+    inversion_from_q_i,
     p_sshi,
     p_sshi_high_q,
-    p_standard,
     sshi_inversion_loss,
     sshi_max_power_ratio,
     sshi_optimum,
     sshi_power_ratio,
     sshi_voltage_peak,
 )
-from piezoflag.params import inversion_from_q_i
+from piezoflag.circuits.standard import p_standard
 
 G19 = inversion_from_q_i(1.9)  # 0.437475353845...
 

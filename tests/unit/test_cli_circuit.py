@@ -10,9 +10,9 @@ import json
 
 import pytest
 
-from piezoflag.circuits import p_sshi, p_standard
+from piezoflag.circuits.sshi import inversion_from_q_i, p_sshi
+from piezoflag.circuits.standard import p_standard
 from piezoflag.cli import circuit_cmd
-from piezoflag.params import inversion_from_q_i
 
 
 def _run(argv: list[str], capsys: pytest.CaptureFixture[str]) -> tuple[int, str]:

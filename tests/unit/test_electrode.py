@@ -12,21 +12,23 @@ import math
 import numpy as np
 import pytest
 
-from piezoflag.claims import table2_groups
-from piezoflag.electrode import (
+from piezoflag.analysis.electrode import (
     angle_harmonic,
     contiguous_pairs,
     optimal_x,
     optimize_electrode,
     predict_electrode,
 )
-from piezoflag.limit_cycle import limit_cycle
-from piezoflag.params import ElectrodePair, SSHICircuit, StandardCircuit
+from piezoflag.analysis.limit_cycle import limit_cycle
+from piezoflag.circuits.electrode import ElectrodePair
+from piezoflag.circuits.sshi import SSHICircuit
+from piezoflag.circuits.standard import StandardCircuit
+from piezoflag.paper.claims import table2_groups
 
 
 @pytest.fixture(scope="module")
 def uncoupled():
-    from piezoflag.params import FlagParams
+    from piezoflag.params.flag import FlagParams
 
     flag = FlagParams(u_star=14.5, m_star=0.67, h_star=0.3, c_d=1.8, n_modes=6)
     return flag, limit_cycle(flag, ())

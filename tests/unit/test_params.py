@@ -18,7 +18,7 @@ from piezoflag import (
     StandardCircuit,
     parse_case,
 )
-from piezoflag.params import alpha_lineic, alpha_per_patch
+from piezoflag.circuits.electrode import alpha_lineic, alpha_per_patch
 
 GOOD = {"u_star": 14.5, "m_star": 0.67, "h_star": 0.3}
 

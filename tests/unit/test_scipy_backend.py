@@ -13,17 +13,16 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from piezoflag import kernels
-from piezoflag.integrate import Solution, Status, simulate
-from piezoflag.params import (
-    ElectrodePair,
-    FlagParams,
-    SolverOptions,
-    SSHICircuit,
-    SSHIRLCCircuit,
-    StandardCircuit,
-)
-from piezoflag.system import FlagSystem
+from piezoflag.circuits.electrode import ElectrodePair
+from piezoflag.circuits.sshi import SSHICircuit
+from piezoflag.circuits.sshi_rlc import SSHIRLCCircuit
+from piezoflag.circuits.standard import StandardCircuit
+from piezoflag.integrate import kernels
+from piezoflag.integrate.simulate import simulate
+from piezoflag.integrate.solution import Solution, Status
+from piezoflag.model.system import FlagSystem
+from piezoflag.params.flag import FlagParams
+from piezoflag.params.options import SolverOptions
 
 RHS_TOL = 1e-10
 

@@ -10,10 +10,11 @@ import tomllib
 import numpy as np
 import pytest
 
-from piezoflag.case import parse_case
-from piezoflag.params import ElectrodePair, StandardCircuit
-from piezoflag.sweep import sweep
-from piezoflag.sweep_axes import apply_point, parse_sweep, validate_points
+from piezoflag.case.toml import parse_case
+from piezoflag.circuits.electrode import ElectrodePair
+from piezoflag.circuits.standard import StandardCircuit
+from piezoflag.sweeps.run import sweep
+from piezoflag.sweeps.spec import apply_point, parse_sweep, validate_points
 
 TWO_PAIRS = """
 [[pairs]]
@@ -174,7 +175,7 @@ def test_bare_name_ambiguous_with_two_pairs():
     ],
 )
 def test_bad_values_fail_before_any_run(axes, exc, match):
-    from piezoflag.params import FlagParams
+    from piezoflag.params.flag import FlagParams
 
     flag = FlagParams(u_star=14.5, m_star=0.67, h_star=0.3, n_modes=4)
     pairs = (ElectrodePair(circuit=StandardCircuit(alpha=0.065, beta=1.0)),)

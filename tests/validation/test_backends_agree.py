@@ -12,15 +12,13 @@ from __future__ import annotations
 
 import pytest
 
-from piezoflag.limit_cycle import limit_cycle
-from piezoflag.params import (
-    ElectrodePair,
-    FlagParams,
-    SolverOptions,
-    SSHICircuit,
-    SSHIRLCCircuit,
-    StandardCircuit,
-)
+from piezoflag.analysis.limit_cycle import limit_cycle
+from piezoflag.circuits.electrode import ElectrodePair
+from piezoflag.circuits.sshi import SSHICircuit
+from piezoflag.circuits.sshi_rlc import SSHIRLCCircuit
+from piezoflag.circuits.standard import StandardCircuit
+from piezoflag.params.flag import FlagParams
+from piezoflag.params.options import SolverOptions
 
 TOL = 1e-6
 FLAG = FlagParams(u_star=14.5, m_star=0.67, h_star=0.3, n_modes=4)

@@ -12,9 +12,9 @@ from piezoflag import (
     SSHICircuit,
     SSHIRLCCircuit,
     StandardCircuit,
-    limit_cycle,
 )
-from piezoflag.circuits import sshi_power_ratio
+from piezoflag.analysis.limit_cycle import limit_cycle
+from piezoflag.circuits.sshi import sshi_power_ratio
 
 FLAG6 = FlagParams(u_star=14.5, m_star=0.67, h_star=0.3, n_modes=6)
 OPTS = SolverOptions(saturation_tol=1e-7)
@@ -64,8 +64,8 @@ def test_weak_coupling_sshi_gain() -> None:
     against the prescribed-motion circuit driven by the simulated θ(1, t)
     itself (measured 0.2 %).
     """
-    from piezoflag.circuits import SampledMotion
-    from piezoflag.prescribed import simulate_prescribed
+    from piezoflag.circuits.motion import SampledMotion
+    from piezoflag.circuits.prescribed import simulate_prescribed
 
     alpha, beta = 0.05, 3.0
     g = SSHICircuit(alpha=alpha, beta=beta).gamma_inv

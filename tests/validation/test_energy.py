@@ -13,9 +13,9 @@ from piezoflag import (
     SSHICircuit,
     SSHIRLCCircuit,
     StandardCircuit,
-    limit_cycle,
     simulate,
 )
+from piezoflag.analysis.limit_cycle import limit_cycle
 
 FIXED = {"saturation_cycles": 1000}  # integrate the whole interval, no early stop
 

@@ -19,7 +19,7 @@ import numpy as np
 import pytest
 
 from piezoflag.cli import main
-from piezoflag.figures import FIGURES, load_figure_data
+from piezoflag.paper.figures import FIGURES, load_figure_data
 
 pytestmark = pytest.mark.slow
 

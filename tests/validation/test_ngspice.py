@@ -21,9 +21,9 @@ import subprocess
 
 import pytest
 
-from piezoflag.circuits import SineMotion
-from piezoflag.params import SSHIRLCCircuit
-from piezoflag.prescribed import simulate_prescribed
+from piezoflag.circuits.motion import SineMotion
+from piezoflag.circuits.prescribed import simulate_prescribed
+from piezoflag.circuits.sshi_rlc import SSHIRLCCircuit
 
 pytestmark = pytest.mark.ngspice
 

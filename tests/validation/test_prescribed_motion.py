@@ -13,14 +13,11 @@ import math
 import numpy as np
 import pytest
 
-from piezoflag.circuits import SampledMotion, SineMotion, p_sshi, p_standard
-from piezoflag.params import (
-    SSHICircuit,
-    SSHIRLCCircuit,
-    StandardCircuit,
-    inversion_from_q_i,
-)
-from piezoflag.prescribed import closed_form_power, simulate_prescribed
+from piezoflag.circuits.motion import SampledMotion, SineMotion
+from piezoflag.circuits.prescribed import closed_form_power, simulate_prescribed
+from piezoflag.circuits.sshi import SSHICircuit, inversion_from_q_i, p_sshi
+from piezoflag.circuits.sshi_rlc import SSHIRLCCircuit
+from piezoflag.circuits.standard import StandardCircuit, p_standard
 
 G19 = inversion_from_q_i(1.9)
 XOPT = 3.558334

@@ -23,9 +23,9 @@ import numpy as np
 import pytest
 import zarr
 
-from piezoflag.case import load_case
-from piezoflag.sweep import open_store, sweep
-from piezoflag.sweep_store import BOOKKEEPING_VARS
+from piezoflag.case.toml import load_case
+from piezoflag.sweeps.run import open_store, sweep
+from piezoflag.sweeps.store import BOOKKEEPING_VARS
 
 pytestmark = [pytest.mark.dask, pytest.mark.slow]
 

@@ -15,9 +15,12 @@ import json
 
 import pytest
 
+from piezoflag.circuits.electrode import ElectrodePair
+from piezoflag.circuits.standard import StandardCircuit
 from piezoflag.cli import main
-from piezoflag.params import ElectrodePair, FlagParams, SolverOptions, StandardCircuit
-from piezoflag.sweep import optimize
+from piezoflag.params.flag import FlagParams
+from piezoflag.params.options import SolverOptions
+from piezoflag.sweeps.run import optimize
 
 FLAG = FlagParams(u_star=14.5, m_star=0.67, h_star=0.3, n_modes=4)
 PAIRS = (ElectrodePair(circuit=StandardCircuit(alpha=0.065, beta=1.0)),)

@@ -21,9 +21,9 @@ import numpy as np
 import pytest
 import zarr
 
-from piezoflag.case import load_case
-from piezoflag.sweep import sweep
-from piezoflag.sweep_store import BOOKKEEPING_VARS
+from piezoflag.case.toml import load_case
+from piezoflag.sweeps.run import sweep
+from piezoflag.sweeps.store import BOOKKEEPING_VARS
 
 CASE = """
 [flag]
@@ -88,7 +88,7 @@ def test_sigkill_then_resume(tmp_path):
     assert (run[~done_before] == 2).all()
     print(f"killed after {n_before}/16 points; resume computed {16 - n_before}")
 
-    from piezoflag.sweep import open_store
+    from piezoflag.sweeps.run import open_store
 
     got = open_store(store)
     ref = sweep(load_case(case), workers=1, progress=False)
@@ -123,7 +123,7 @@ def test_local_pool_worker_killed_mid_sweep(tmp_path):
     os.kill(children[0].pid, signal.SIGKILL)
     _, err = proc.communicate(timeout=300)
     assert proc.returncode == 0, err.decode()
-    from piezoflag.sweep import open_store
+    from piezoflag.sweeps.run import open_store
 
     got = open_store(store)
     assert got.done.all() and (got.status == "SATURATED").all()

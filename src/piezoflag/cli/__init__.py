@@ -15,7 +15,7 @@ import pkgutil
 import sys
 from collections.abc import Sequence
 
-from .._version import __version__
+from piezoflag._version import __version__
 
 __all__ = ["main"]
 

@@ -8,13 +8,11 @@ import json
 import math
 from typing import Any
 
-from ..case import Case, load_case
-from ..params import (
-    ElectrodePair,
-    SSHICircuit,
-    SSHIRLCCircuit,
-    StandardCircuit,
-)
+from piezoflag.case.toml import Case, load_case
+from piezoflag.circuits.electrode import ElectrodePair
+from piezoflag.circuits.sshi import SSHICircuit
+from piezoflag.circuits.sshi_rlc import SSHIRLCCircuit
+from piezoflag.circuits.standard import StandardCircuit
 
 __all__ = ["add_case_arguments", "case_from_args", "print_json", "print_table"]
 

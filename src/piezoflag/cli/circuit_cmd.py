@@ -14,14 +14,15 @@ import json
 import math
 from typing import Any
 
-from ..circuits import SampledMotion, SineMotion
-from ..params import (
-    SSHICircuit,
-    SSHIRLCCircuit,
-    StandardCircuit,
-    q_i_from_inversion,
+from piezoflag.circuits.motion import SampledMotion, SineMotion
+from piezoflag.circuits.prescribed import (
+    closed_form_power,
+    power_scale,
+    simulate_prescribed,
 )
-from ..prescribed import closed_form_power, power_scale, simulate_prescribed
+from piezoflag.circuits.sshi import SSHICircuit, q_i_from_inversion
+from piezoflag.circuits.sshi_rlc import SSHIRLCCircuit
+from piezoflag.circuits.standard import StandardCircuit
 
 __all__ = ["register", "run"]
 

@@ -5,9 +5,9 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from ..case import read_toml
-from ..units import Device
-from ._common import print_json, print_table
+from piezoflag.case.device import Device
+from piezoflag.case.toml import read_toml
+from piezoflag.cli._common import print_json, print_table
 
 ORDER = 30
 

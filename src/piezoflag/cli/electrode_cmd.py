@@ -65,10 +65,12 @@ def register(subparsers: Any) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Run the command; return the exit code."""
-    from ..case import PAPER_FLAG
-    from ..electrode import optimize_electrode, predict_electrode
-    from ..limit_cycle import CONVENTIONS
-    from ..params import SSHICircuit, SSHIRLCCircuit, StandardCircuit
+    from piezoflag.analysis.electrode import optimize_electrode, predict_electrode
+    from piezoflag.analysis.limit_cycle import CONVENTIONS
+    from piezoflag.case.toml import PAPER_FLAG
+    from piezoflag.circuits.sshi import SSHICircuit
+    from piezoflag.circuits.sshi_rlc import SSHIRLCCircuit
+    from piezoflag.circuits.standard import StandardCircuit
 
     flag = dataclasses.replace(PAPER_FLAG, n_modes=args.n_modes, u_star=args.u_star)
     if args.circuit == "standard":

@@ -43,8 +43,8 @@ def register(subparsers: Any) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Run the command; return the exit code."""
-    from ..figures import FIGURES
-    from ..report import reproduce
+    from piezoflag.paper.figures import FIGURES
+    from piezoflag.paper.report import reproduce
 
     if args.jobs is not None and args.jobs < 1:
         raise ValueError(f"--jobs must be >= 1 (got --jobs={args.jobs}).")

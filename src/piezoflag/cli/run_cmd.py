@@ -5,8 +5,13 @@ from __future__ import annotations
 import argparse
 import dataclasses
 
-from ..limit_cycle import limit_cycle
-from ._common import add_case_arguments, case_from_args, print_json, print_table
+from piezoflag.analysis.limit_cycle import limit_cycle
+from piezoflag.cli._common import (
+    add_case_arguments,
+    case_from_args,
+    print_json,
+    print_table,
+)
 
 ORDER = 10
 
@@ -36,8 +41,8 @@ def run(args: argparse.Namespace) -> int:
     """Execute ``piezoflag run``."""
     device = None
     if args.device:
-        from ..units import to_si
-        from .convert_cmd import load_device
+        from piezoflag.analysis.si import to_si
+        from piezoflag.cli.convert_cmd import load_device
 
         device = load_device(args.device)
         if args.case or any(

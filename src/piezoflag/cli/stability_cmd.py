@@ -4,8 +4,13 @@ from __future__ import annotations
 
 import argparse
 
-from ..stability import critical_velocity, leading_mode
-from ._common import add_case_arguments, case_from_args, print_json, print_table
+from piezoflag.cli._common import (
+    add_case_arguments,
+    case_from_args,
+    print_json,
+    print_table,
+)
+from piezoflag.model.stability import critical_velocity, leading_mode
 
 ORDER = 20
 

@@ -138,8 +138,8 @@ def _rows(rows: list[tuple[str, str]]) -> None:
 
 def run_sweep(args: argparse.Namespace) -> int:
     """Run ``piezoflag sweep``; return the exit code."""
-    from ..case import load_case
-    from ..sweep import default_store_path, sweep
+    from piezoflag.case.toml import load_case
+    from piezoflag.sweeps.run import default_store_path, sweep
 
     case = load_case(args.case)
     if not case.sweep:
@@ -206,7 +206,7 @@ def _flat_frame(ds: Any) -> Any:
 
 def run_export(args: argparse.Namespace) -> int:
     """Run ``piezoflag export``; return the exit code."""
-    from ..sweep_store import open_store
+    from piezoflag.sweeps.store import open_store
 
     if not args.netcdf and not args.csv:
         raise ValueError("export needs --netcdf FILE and/or --csv FILE.")
@@ -229,8 +229,8 @@ def run_export(args: argparse.Namespace) -> int:
 
 def run_optimize(args: argparse.Namespace) -> int:
     """Run ``piezoflag optimize``; return the exit code."""
-    from ..case import load_case
-    from ..sweep import optimize
+    from piezoflag.case.toml import load_case
+    from piezoflag.sweeps.run import optimize
 
     case = load_case(args.case)
     res = optimize(

@@ -1,0 +1,400 @@
+"""Limit-cycle analysis: amplitude, frequency, powers, efficiency, validity.
+
+Definitions (MODEL.md §7, Decisions table; [SSHI16] §2.2):
+
+* A: peak-to-peak excursion of y(1, t) over the final whole cycles
+  (``amplitude="half"`` halves it, MODEL.md §9.7);
+* f: flapping frequency in units of U∞/L, from the up-crossings of y(1, t);
+* P_e = Σ_p ⟨(ℓ_p/β_p) v_p²⟩, switch losses excluded (MODEL.md (7.1));
+* η = P_e/P_f with P_f = ½ M* A (MODEL.md (7.2)–(7.3)), i.e. η = 2P_e/(M* A);
+* energy balance ⟨P_fluid→solid⟩ = P_e + ⟨switch losses⟩ (MODEL.md §7.2).
+
+Mean powers are differences of the energy integrals that the integrator
+carries, taken between up-crossings over whole cycles, so they are exact to the
+integrator's order.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any, Literal
+
+import numpy as np
+
+from piezoflag._version import __version__
+from piezoflag.circuits.electrode import ElectrodePair
+from piezoflag.circuits.sshi import SSHICircuit
+from piezoflag.circuits.sshi_rlc import SSHIRLCCircuit
+from piezoflag.integrate.simulate import simulate
+from piezoflag.integrate.solution import Solution, Status
+from piezoflag.model.system import FlagSystem
+from piezoflag.params.flag import FlagParams
+from piezoflag.params.options import SolverOptions
+
+__all__ = [
+    "VALID_MAX_AMPLITUDE",
+    "VALID_MAX_TIP_SLOPE",
+    "LimitCycle",
+    "analyse",
+    "limit_cycle",
+    "params_dict",
+]
+
+#: Largest trailing-edge slope |y'(1)| inside the cubic model's validity range.
+#: The first term dropped by the O(y³) truncation of θ = arcsin y' is
+#: (3/40) y'⁵, i.e. a relative error (3/40) y'⁴: 1 % at 0.6 (MODEL.md §8.3's
+#: "≳ 0.6"), 3 % at 0.8. We flag runs beyond 3 %.
+VALID_MAX_TIP_SLOPE = 0.8
+#: Largest peak-to-peak amplitude (in units of L) inside the validity range.
+VALID_MAX_AMPLITUDE = 1.0
+
+
+def params_dict(flag: FlagParams, pairs: tuple[ElectrodePair, ...]) -> dict[str, Any]:
+    """JSON-ready description of the parameters (provenance of every result)."""
+    out: dict[str, Any] = {
+        "u_star": flag.u_star,
+        "m_star": flag.m_star,
+        "h_star": flag.h_star,
+        "c_d": flag.c_d,
+        "n_modes": flag.n_modes,
+        "nonlinear": flag.nonlinear,
+        "coupling": flag.coupling,
+        "n_quad": flag.quad_nodes,
+        "pairs": [],
+    }
+    if flag.dimensional:
+        out["dimensional"] = dict(flag.dimensional)
+    for p in pairs:
+        c = p.circuit
+        d: dict[str, Any] = {
+            "s_minus": p.s_minus,
+            "s_plus": p.s_plus,
+            "segments": [list(s) for s in p.parts],
+            "circuit": c.kind,
+            "alpha": c.alpha,
+            "beta": c.beta,
+        }
+        if isinstance(c, SSHICircuit | SSHIRLCCircuit):
+            d.update(
+                q_i=c.q_i,
+                inversion=c.gamma_inv,
+                trigger=c.trigger,
+                switch_delay=c.switch_delay,
+                lockout=c.lockout,
+                hysteresis=c.hysteresis,
+            )
+        if isinstance(c, SSHIRLCCircuit):
+            d.update(gamma=c.gamma, substeps=c.substeps)
+        out["pairs"].append(d)
+    return out
+
+
+@dataclass(frozen=True, kw_only=True, eq=False)
+class LimitCycle:
+    """Limit-cycle metrics of one simulation (all non-dimensional).
+
+    Attributes
+    ----------
+    amplitude : float
+        A (peak-to-peak by default) of y(1, t), unit L.
+    frequency : float
+        f, unit U∞/L; ``omega`` = 2πf.
+    power : float
+        P_e summed over pairs, unit μU∞³.
+    power_per_pair, switch_loss_per_pair : tuple of float
+        Per pair.
+    efficiency : float
+        η = P_e/(½ M* A).
+    switch_loss : float
+        Mean power lost in the switches (ideal jumps or r I² of resolved ones).
+    power_fluid, power_drag : float
+        Mean power given to the solid by the whole fluid load and by the drag
+        alone (the rest is the reactive LAEBT part).
+    balance_residual : float
+        (P_fluid − P_e − switch loss)/P_fluid over the averaged cycles.
+    switches_per_period : tuple of float
+        Per pair (2 for a clean SSHI cycle).
+    inversion : tuple of float
+        γ per pair (NaN for standard loads).
+    tip_slope_max, tip_angle_max : float
+        max |y'(1)| and max |θ(1)| over the averaged cycles.
+    saturated, periodic, valid, blew_up, fluttering : bool
+        Flags: converged cycle (periodic, or statistically stationary when
+        ``periodic`` is False); inside the cubic model's range
+        (:data:`VALID_MAX_TIP_SLOPE`, :data:`VALID_MAX_AMPLITUDE`); blow-up;
+        self-sustained oscillation (False if the perturbation decayed).
+    period_multiplicity : int
+        m of a period-m cycle (1: simple cycle; 0: not periodic).
+    status : Status
+        Raw outcome of the integration.
+    """
+
+    amplitude: float
+    frequency: float
+    power: float
+    efficiency: float
+    switch_loss: float
+    power_fluid: float
+    power_drag: float
+    balance_residual: float
+    power_per_pair: tuple[float, ...]
+    switch_loss_per_pair: tuple[float, ...]
+    switches_per_period: tuple[float, ...]
+    inversion: tuple[float, ...]
+    tip_slope_max: float
+    tip_angle_max: float
+    saturated: bool
+    periodic: bool
+    period_multiplicity: int
+    valid: bool
+    blew_up: bool
+    fluttering: bool
+    status: Status
+    n_cycles: int
+    t_end: float
+    amplitude_definition: str
+    solution: Solution = field(repr=False)
+
+    @property
+    def omega(self) -> float:
+        """Angular frequency ω = 2πf."""
+        return 2.0 * math.pi * self.frequency
+
+    @property
+    def message(self) -> str:
+        """Human-readable outcome, including validity."""
+        msg = self.status.value
+        if self.fluttering and not self.blew_up and not self.valid:
+            msg += (
+                f"; outside the cubic model's validity (max tip slope "
+                f"{self.tip_slope_max:.3f} > {VALID_MAX_TIP_SLOPE} or A "
+                f"{self.amplitude:.3f} > {VALID_MAX_AMPLITUDE})"
+            )
+        return msg
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready dictionary of metrics, flags and parameters."""
+        sysm = self.solution.system
+
+        def num(x: float) -> float | None:
+            return None if not math.isfinite(x) else float(x)
+
+        return {
+            "amplitude": num(self.amplitude),
+            "amplitude_definition": self.amplitude_definition,
+            "frequency": num(self.frequency),
+            "omega": num(self.omega),
+            "power": num(self.power),
+            "efficiency": num(self.efficiency),
+            "switch_loss": num(self.switch_loss),
+            "power_fluid": num(self.power_fluid),
+            "power_drag": num(self.power_drag),
+            "power_reactive": num(self.power_fluid - self.power_drag),
+            "balance_residual": num(self.balance_residual),
+            "power_per_pair": [num(x) for x in self.power_per_pair],
+            "switch_loss_per_pair": [num(x) for x in self.switch_loss_per_pair],
+            "switches_per_period": [num(x) for x in self.switches_per_period],
+            "inversion": [num(x) for x in self.inversion],
+            "tip_slope_max": num(self.tip_slope_max),
+            "tip_angle_max": num(self.tip_angle_max),
+            "saturated": self.saturated,
+            "periodic": self.periodic,
+            "period_multiplicity": self.period_multiplicity,
+            "valid": self.valid,
+            "blew_up": self.blew_up,
+            "fluttering": self.fluttering,
+            "status": self.status.name,
+            "message": self.message,
+            "n_cycles": self.n_cycles,
+            "t_end": self.t_end,
+            "parameters": params_dict(sysm.flag, sysm.pairs),
+            "solver": {
+                "dt": self.solution.options.dt,
+                "backend": self.solution.options.backend,
+                "saturation_tol": self.solution.options.saturation_tol,
+            },
+            "conventions": CONVENTIONS,
+            "version": __version__,
+        }
+
+
+#: Model conventions stored with every result (MODEL.md Decisions table).
+CONVENTIONS: dict[str, str] = {
+    "mass_ratio": "M* = rho H L / mu (convention A); added mass (pi/4) M* H*, "
+    "drag (1/2) C_d M*",
+    "units": "length L, time L/U_inf, power mu U_inf^3, voltage U_inf sqrt(mu/c)",
+    "efficiency": "eta = P_e / (1/2 M* A), P_e excludes switch losses",
+    "amplitude": "A = peak-to-peak excursion of y(1,t)",
+    "coupling": "alpha lineic (alpha = chi/sqrt(B c)); beta = R C_p U_inf / L",
+    "sshi_inversion": "gamma = exp(-pi/(2 Q_i)); resolved switch "
+    "zeta = 1/sqrt(1+4Q_i^2)",
+    "sshi_trigger": "extrema of Delta theta_p located inside the step",
+}
+
+
+def analyse(
+    sol: Solution,
+    *,
+    average_cycles: int | None = None,
+    amplitude: Literal["peak_to_peak", "half"] = "peak_to_peak",
+) -> LimitCycle:
+    """Compute limit-cycle metrics from a :class:`Solution`.
+
+    Parameters
+    ----------
+    sol
+        Result of :func:`~piezoflag.integrate.simulate`.
+    average_cycles
+        Number of final whole cycles averaged (default from the options).
+    amplitude
+        ``"peak_to_peak"`` (default, MODEL.md §7.1) or ``"half"``.
+
+    Returns
+    -------
+    LimitCycle
+    """
+    if amplitude not in ("peak_to_peak", "half"):
+        raise ValueError(
+            f"amplitude must be 'peak_to_peak' or 'half' (got amplitude={amplitude!r})."
+        )
+    sysm = sol.system
+    P = sysm.n_pairs
+    K = average_cycles if average_cycles is not None else sol.options.average_cycles
+    cyc = sol.cycles
+    blew = sol.status in (Status.BLEW_UP, Status.SINGULAR)
+    decayed = sol.status is Status.DECAYED
+    inv = tuple(
+        float(p.circuit.gamma_inv)
+        if isinstance(p.circuit, SSHICircuit | SSHIRLCCircuit)
+        else math.nan
+        for p in sysm.pairs
+    )
+    nan = math.nan
+    # average over whole super-periods of a period-m cycle, or over the two
+    # stationarity windows of a non-periodic regime
+    m = sol.period_multiplicity
+    if sol.status is Status.STATIONARY:
+        K = 2 * sol.options.stationary_window
+    elif m > 1:
+        K = m * -(-K // m)
+    # cycle 0 is incomplete (it starts at t = 0): need K + 1 up-crossings after it
+    K = min(K, max(len(cyc) - 2, 0))
+    if blew or K < 1:
+        z = tuple(nan for _ in range(P))
+        return LimitCycle(
+            amplitude=0.0 if decayed else nan,
+            frequency=nan,
+            power=0.0 if decayed else nan,
+            efficiency=0.0 if decayed else nan,
+            switch_loss=nan,
+            power_fluid=nan,
+            power_drag=nan,
+            balance_residual=nan,
+            power_per_pair=z,
+            switch_loss_per_pair=z,
+            switches_per_period=z,
+            inversion=inv,
+            tip_slope_max=nan,
+            tip_angle_max=nan,
+            saturated=False,
+            periodic=False,
+            period_multiplicity=0,
+            valid=decayed,
+            blew_up=blew,
+            fluttering=False,
+            status=sol.status,
+            n_cycles=len(cyc),
+            t_end=sol.t_end,
+            amplitude_definition=amplitude,
+            solution=sol,
+        )
+    last, first = cyc[-1], cyc[-1 - K]
+    T = last[0] - first[0]
+    A = float(cyc[-K:, 1].max() - cyc[-K:, 2].min())
+    if amplitude == "half":
+        A *= 0.5
+    d = (last - first) / T
+    n_acc = 2 + 2 * P
+    p_fluid, p_drag = float(d[3]), float(d[4])
+    p_pair = tuple(float(x) for x in d[5 : 5 + P])
+    sw_pair = tuple(float(x) for x in d[5 + P : 5 + 2 * P])
+    counts = (last[3 + n_acc :] - first[3 + n_acc :]) / K
+    pe = float(sum(p_pair))
+    ps = float(sum(sw_pair))
+    eta = pe / (0.5 * sysm.flag.m_star * A) if A > 0 and sysm.flag.m_star > 0 else nan
+    resid = (p_fluid - pe - ps) / p_fluid if p_fluid != 0 else nan
+    # validity on the recorded samples of the averaged window
+    win = sol.t >= first[0]
+    yp1 = sol.q[win] @ sysm.basis.tip_slope if np.any(win) else np.array([nan])
+    slope = float(np.max(np.abs(yp1)))
+    th = sol.tip_angle[win] if np.any(win) else np.array([nan])
+    A_pp = A if amplitude == "peak_to_peak" else 2 * A
+    valid = bool(slope <= VALID_MAX_TIP_SLOPE and A_pp <= VALID_MAX_AMPLITUDE)
+    return LimitCycle(
+        amplitude=A,
+        frequency=K / T,
+        power=pe,
+        efficiency=eta,
+        switch_loss=ps,
+        power_fluid=p_fluid,
+        power_drag=p_drag,
+        balance_residual=resid,
+        power_per_pair=p_pair,
+        switch_loss_per_pair=sw_pair,
+        switches_per_period=tuple(float(c) for c in counts),
+        inversion=inv,
+        tip_slope_max=slope,
+        tip_angle_max=float(np.max(np.abs(th))),
+        saturated=sol.status in (Status.SATURATED, Status.STATIONARY),
+        valid=valid,
+        blew_up=False,
+        periodic=sol.status is Status.SATURATED,
+        period_multiplicity=sol.period_multiplicity,
+        fluttering=True,
+        status=sol.status,
+        n_cycles=len(cyc),
+        t_end=sol.t_end,
+        amplitude_definition=amplitude,
+        solution=sol,
+    )
+
+
+def limit_cycle(
+    flag: FlagParams,
+    pairs: tuple[ElectrodePair, ...] | list[ElectrodePair] = (),
+    options: SolverOptions | None = None,
+    x0: np.ndarray | None = None,
+    *,
+    amplitude: Literal["peak_to_peak", "half"] = "peak_to_peak",
+) -> LimitCycle:
+    """Run from a small perturbation (or ``x0``) to the saturated limit cycle.
+
+    Parameters
+    ----------
+    flag
+        Flag parameters.
+    pairs
+        Electrode pairs with their circuits.
+    options
+        Solver options.
+    x0
+        Initial state (e.g. a neighbour's ``solution.x_end``).
+    amplitude
+        Amplitude definition for A and η.
+
+    Returns
+    -------
+    LimitCycle
+
+    Examples
+    --------
+    >>> from piezoflag.params import StandardCircuit
+    >>> lc = limit_cycle(FlagParams(u_star=14.5, m_star=0.67, h_star=0.3, n_modes=6),
+    ...     [ElectrodePair(circuit=StandardCircuit(alpha=0.065, beta=0.9))])
+    >>> lc.saturated, round(lc.amplitude, 2)
+    (True, 0.71)
+    """
+    sysm = FlagSystem(flag, tuple(pairs))
+    sol = simulate(sysm, options, x0)
+    return analyse(sol, amplitude=amplitude)

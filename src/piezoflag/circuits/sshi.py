@@ -1,0 +1,362 @@
+"""Parallel SSHI with ideal (instantaneous) inversion, and its closed forms."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike
+from scipy.optimize import brentq, minimize_scalar
+
+from piezoflag.circuits.base import (
+    FloatOrArray,
+    as_gamma,
+    as_x,
+    check_alpha_beta,
+    scalar_or_array,
+)
+from piezoflag.circuits.switching import Trigger, check_switch_options
+from piezoflag.errors import check_range
+
+__all__ = [
+    "SSHICircuit",
+    "inversion_from_q_i",
+    "p_sshi",
+    "p_sshi_high_q",
+    "q_i_from_inversion",
+    "sshi_inversion_loss",
+    "sshi_max_power_ratio",
+    "sshi_optimum",
+    "sshi_power_ratio",
+    "sshi_voltage_peak",
+]
+
+
+def inversion_from_q_i(q_i: float) -> float:
+    """Inversion coefficient γ = exp(−π/(2 Q_i)) ([SSHI16] eq. for V(t_s⁺)).
+
+    The paper states this law explicitly, V(t_s⁺) = −V(t_s⁻) e^{−π/(2Q_i)};
+    MODEL.md (1.7) gives the exact series-RLC decay exp(−π/√(4Q²−1)) with the
+    paper's form only as an approximation. The paper wins (MODEL.md preamble):
+    γ = exp(−π/(2Q_i)) exactly, and the resolved switch uses the series loss
+    that reproduces it (ζ = 1/√(1+4Q_i²)). Tested in
+    ``tests/validation/test_paper_decisions.py``.
+
+    Examples
+    --------
+    >>> round(inversion_from_q_i(1.9), 6)
+    0.437475
+    """
+    q = check_range("q_i", q_i, low=0.0, low_open=True)
+    return math.exp(-math.pi / (2.0 * q))
+
+
+def q_i_from_inversion(inversion: float) -> float:
+    """Inverse of :func:`inversion_from_q_i`, for γ in (0, 1).
+
+    Examples
+    --------
+    >>> round(q_i_from_inversion(inversion_from_q_i(1.9)), 12)
+    1.9
+    """
+    g = check_range(
+        "inversion", inversion, low=0.0, high=1.0, low_open=True, high_open=True
+    )
+    return -math.pi / (2.0 * math.log(g))
+
+
+@dataclass(frozen=True, kw_only=True, slots=True)
+class SSHICircuit:
+    """Parallel SSHI on a resistive load, with ideal (instantaneous) inversion.
+
+    At every accepted extremum of Δθ_p the voltage jumps, v → −γ v
+    (MODEL.md (5.4); [SSHI16] eq. for V(t_s⁺) with γ = exp(−π/(2Q_i))).
+
+    Parameters
+    ----------
+    alpha, beta
+        As in :class:`StandardCircuit`.
+    q_i
+        Electric quality factor of the inversion, Q_i > 0 (seed: 1.9).
+    inversion
+        γ given directly, in [0, 1); overrides ``q_i`` when not ``None``.
+    trigger
+        ``"theta"`` (default, extrema of Δθ_p) or ``"voltage"`` (peak
+        detection of v_p: a different circuit, CIRCUITS.md §2.6).
+    switch_delay
+        Detection delay added to each trigger time (flow time units), ≥ 0.
+    lockout
+        Extrema closer than this to the last accepted switch are ignored, ≥ 0.
+    hysteresis
+        Amplitude hysteresis (CIRCUITS.md §3.3): a new extremum is accepted
+        only if it moved by more than this fraction of the last peak-to-peak
+        swing of Δθ_p since the last switch. In [0, 1); default 0.5.
+
+    Examples
+    --------
+    >>> round(SSHICircuit(alpha=0.065, beta=3.0, q_i=1.9).gamma_inv, 6)
+    0.437475
+    """
+
+    alpha: float
+    beta: float
+    q_i: float = 1.9
+    inversion: float | None = None
+    trigger: Trigger = "theta"
+    switch_delay: float = 0.0
+    lockout: float = 0.0
+    hysteresis: float = 0.5
+
+    kind = "sshi"
+
+    def __post_init__(self) -> None:
+        check_alpha_beta(self.alpha, self.beta)
+        check_range("q_i", self.q_i, low=0.0, high=1e4, low_open=True)
+        if self.inversion is not None:
+            check_range("inversion", self.inversion, low=0.0, high=1.0, high_open=True)
+        check_switch_options(self)
+
+    @property
+    def gamma_inv(self) -> float:
+        """Inversion coefficient γ actually used."""
+        if self.inversion is not None:
+            return float(self.inversion)
+        return inversion_from_q_i(self.q_i)
+
+
+def p_sshi(x: ArrayLike, gamma: float) -> FloatOrArray:
+    """Normalised power of the ideal parallel SSHI on a resistor (AC), exact.
+
+    CIRCUITS.md §2.2::
+
+        p = x/(2(1+x²)) + x⁴ (1+γ)² (1−E²) / (2π (1+x²)² (1−γE)²),  E = e^{−π/x}
+
+    The first term is the standard power (§2.1), the second the power of the
+    decaying exponential each inversion starts (the cross term vanishes).
+
+    Parameters
+    ----------
+    x
+        β ω > 0, scalar or array (complex values are accepted for a
+        complex-step derivative).
+    gamma
+        Inversion coefficient γ in [−1, 1]; γ = −1 is no inversion.
+
+    Returns
+    -------
+    float or ndarray
+        p, same shape as ``x``.
+
+    Examples
+    --------
+    >>> g = float(np.exp(-np.pi / 3.8))  # Q_i = 1.9, gamma = 0.437475...
+    >>> round(p_sshi(1.0, g), 9)
+    0.335256416
+    >>> p_sshi(2.0, -1.0) == p_standard(2.0)
+    True
+    """
+    x = as_x(x)
+    g = as_gamma(gamma)
+    e = np.exp(-np.pi / x)
+    extra = (
+        x**4
+        * (1 + g) ** 2
+        * (1 - e * e)
+        / (2 * np.pi * (1 + x * x) ** 2 * (1 - g * e) ** 2)
+    )
+    return scalar_or_array(x / (2.0 * (1.0 + x * x)) + extra)
+
+
+def sshi_voltage_peak(x: ArrayLike, gamma: float) -> FloatOrArray:
+    """Voltage just before each inversion, V_M/(α θ₀), ideal AC SSHI.
+
+    CIRCUITS.md §2.2: ``V_M = α θ₀ x² (1+E) / ((1+x²)(1−γE))``; just after the
+    switch ``|V| = γ V_M``. Tends to 2/(1−γ) as x → ∞.
+
+    Parameters
+    ----------
+    x
+        β ω > 0.
+    gamma
+        Inversion coefficient γ in [−1, 1].
+
+    Returns
+    -------
+    float or ndarray
+        V_M / (α θ₀).
+
+    Examples
+    --------
+    >>> round(sshi_voltage_peak(3.558334, 0.437475), 4)
+    1.5995
+    """
+    x = as_x(x)
+    g = as_gamma(gamma)
+    e = np.exp(-np.pi / x)
+    return scalar_or_array(x * x * (1 + e) / ((1 + x * x) * (1 - g * e)))
+
+
+def sshi_inversion_loss(x: ArrayLike, gamma: float) -> FloatOrArray:
+    """Normalised mean power dissipated by the ideal inversions.
+
+    CIRCUITS.md §2.2 (energy bookkeeping): each inversion dissipates
+    ``(1−γ²) V_M²/2`` (C = 1), two per period, so
+    ``p_loss = (1−γ²) (V_M/(αθ₀))² / (2π)`` and ``P_in = P_SSHI + P_loss``.
+
+    Parameters
+    ----------
+    x
+        β ω > 0.
+    gamma
+        Inversion coefficient γ in [−1, 1].
+
+    Returns
+    -------
+    float or ndarray
+        P_loss / (α² θ₀² ω).
+
+    Examples
+    --------
+    >>> x, g = 3.558334, 0.437475
+    >>> round(sshi_inversion_loss(x, g) / p_sshi(x, g), 3)
+    0.687
+    """
+    g = as_gamma(gamma)
+    vm = sshi_voltage_peak(x, g)
+    return scalar_or_array((1 - g * g) * vm * vm / (2 * np.pi))
+
+
+def sshi_power_ratio(x: ArrayLike, gamma: float) -> FloatOrArray:
+    """Ratio P_SSHI/P_res at the same load, MODEL.md (6.3).
+
+    ``1 + (x³/π)(1−E²)(1+γ)² / ((1−γE)²(1+x²))``, identical to
+    ``p_sshi(x, γ)/p_standard(x)`` (CIRCUITS.md §2.2).
+
+    Parameters
+    ----------
+    x
+        β ω > 0.
+    gamma
+        Inversion coefficient γ in [−1, 1].
+
+    Returns
+    -------
+    float or ndarray
+        The ratio (≥ 1 for γ ≥ −1).
+
+    Examples
+    --------
+    >>> round(sshi_power_ratio(1.0, 0.5), 3)
+    1.373
+    """
+    x = as_x(x)
+    g = as_gamma(gamma)
+    e = np.exp(-np.pi / x)
+    return scalar_or_array(
+        1 + x**3 * (1 - e * e) * (1 + g) ** 2 / (np.pi * (1 - g * e) ** 2 * (1 + x * x))
+    )
+
+
+def p_sshi_high_q(x: ArrayLike, q_i: float) -> FloatOrArray:
+    """High-Q asymptote of the AC (and DC) parallel SSHI power.
+
+    CIRCUITS.md §1.2 and §2.3: ``p ≈ (4/π²) x / (1 + x/(2Q))²``, maximal at
+    x = 2Q with p_max = 2Q/π².
+
+    Parameters
+    ----------
+    x
+        β ω > 0.
+    q_i
+        Inversion quality factor Q_i > 0.
+
+    Returns
+    -------
+    float or ndarray
+        Asymptotic p.
+
+    Examples
+    --------
+    >>> round(p_sshi_high_q(40.0, 20.0) * np.pi**2 / 40.0, 12)
+    1.0
+    """
+    x = as_x(x)
+    q = check_range("q_i", q_i, low=0.0, low_open=True)
+    return scalar_or_array(4 / np.pi**2 * x / (1 + x / (2 * q)) ** 2)
+
+
+def dp_sshi_dx(x: float, gamma: float) -> float:
+    # Complex-step derivative: exact to rounding, no cancellation.
+    h = 1e-30 * max(1.0, x)
+    return float(np.imag(p_sshi(complex(x, h), gamma)) / h)
+
+
+def sshi_optimum(gamma: float) -> tuple[float, float]:
+    """Optimal load x_opt = (β ω)_opt and p_max of the ideal AC SSHI.
+
+    dp/dx = 0 is transcendental (CIRCUITS.md §2.3). A bounded Brent search
+    brackets the maximum of :func:`p_sshi`, then ``brentq`` solves dp/dx = 0
+    (complex-step derivative) to ~1e-14 relative in x.
+
+    Parameters
+    ----------
+    gamma
+        Inversion coefficient γ in [−1, 1) (no optimum exists for γ = 1).
+
+    Returns
+    -------
+    x_opt, p_max : float
+        The optimum and the normalised power there.
+
+    Examples
+    --------
+    >>> x, p = sshi_optimum(float(np.exp(-np.pi / 3.8)))  # Q_i = 1.9
+    >>> round(x, 6), round(p, 8)
+    (3.558334, 0.47927714)
+    """
+    g = as_gamma(gamma, high_open=True)
+    if g == -1.0:
+        return 1.0, 0.25
+    q = -math.pi / (2 * math.log(g)) if g > 0 else 0.5
+    hi = max(20.0, 8.0 * q)
+    res = minimize_scalar(
+        lambda s: -p_sshi(s, g),
+        bounds=(1e-3, hi),
+        method="bounded",
+        options={"xatol": 1e-9},
+    )
+    x0 = float(res.x)
+    a, b = x0 * (1 - 1e-3), x0 * (1 + 1e-3)
+    for _ in range(40):
+        if dp_sshi_dx(a, g) > 0 > dp_sshi_dx(b, g):
+            break
+        a, b = a / 1.5, b * 1.5
+    else:  # pragma: no cover - unimodal in practice
+        return x0, float(p_sshi(x0, g))
+    x_opt = brentq(dp_sshi_dx, a, b, args=(g,), xtol=1e-15, rtol=1e-15, maxiter=200)
+    return float(x_opt), float(p_sshi(x_opt, g))
+
+
+def sshi_max_power_ratio(gamma: float) -> float:
+    """Max-over-load SSHI power over max-over-load standard power (AC).
+
+    CIRCUITS.md §2.3: ``p_max(γ) / (1/4)``; 1.917109 at Q_i = 1.9. MODEL.md
+    §6.4 tabulates the same ratio against γ.
+
+    Parameters
+    ----------
+    gamma
+        Inversion coefficient γ in [−1, 1).
+
+    Returns
+    -------
+    float
+        The ratio (1 at γ = −1).
+
+    Examples
+    --------
+    >>> round(sshi_max_power_ratio(float(np.exp(-np.pi / 3.8))), 6)
+    1.917109
+    """
+    return sshi_optimum(gamma)[1] / 0.25

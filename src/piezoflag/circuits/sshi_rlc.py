@@ -1,0 +1,77 @@
+"""Parallel SSHI with the inductive switch branch resolved in time."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from piezoflag.circuits.base import check_alpha_beta
+from piezoflag.circuits.sshi import inversion_from_q_i
+from piezoflag.circuits.switching import Trigger, check_switch_options
+from piezoflag.errors import check_range
+from piezoflag.params.validate import check_int
+
+__all__ = ["SSHIRLCCircuit"]
+
+
+@dataclass(frozen=True, kw_only=True, slots=True)
+class SSHIRLCCircuit:
+    """Parallel SSHI whose inductive switch branch is resolved in time.
+
+    While the switch is closed (MODEL.md (5.5), CIRCUITS.md §2.4):
+    dv/dt = −v/β − (α/(U*ℓ)) dΔθ/dt − j and dj/dt = Γ² v − 2ζΓ j, with the
+    series loss ζ = 1/√(1 + 4 Q_i²) that makes the isolated loop invert by
+    exactly γ = exp(−π/(2Q_i)) (MODEL.md Decisions). The switch closes at the
+    same trigger as :class:`SSHICircuit` and opens when j returns to zero.
+
+    Parameters
+    ----------
+    alpha, beta, q_i, trigger, switch_delay, lockout, hysteresis
+        As in :class:`SSHICircuit`.
+    gamma
+        Γ = L/(U∞ √(L_e C)), the non-dimensional angular frequency of the
+        L_e C loop ([SSHI16] §2.1). Range [1, 1e5]; the seed uses 180.
+    substeps
+        RK4 sub-steps per closure (≈ π/Γ long); default 64.
+
+    Examples
+    --------
+    >>> c = SSHIRLCCircuit(alpha=0.065, beta=3.0, q_i=1.9, gamma=180.0)
+    >>> round(c.zeta, 6)
+    0.254493
+    """
+
+    alpha: float
+    beta: float
+    q_i: float = 1.9
+    gamma: float = 180.0
+    trigger: Trigger = "theta"
+    switch_delay: float = 0.0
+    lockout: float = 0.0
+    hysteresis: float = 0.5
+    substeps: int = 64
+
+    kind = "sshi-rlc"
+
+    def __post_init__(self) -> None:
+        check_alpha_beta(self.alpha, self.beta)
+        check_range("q_i", self.q_i, low=0.0, high=1e4, low_open=True)
+        check_range(
+            "gamma",
+            self.gamma,
+            low=1.0,
+            high=1e5,
+            hint="Gamma = L/(U∞ sqrt(L_e C)); the resolved switch needs Gamma >> 1.",
+        )
+        check_switch_options(self)
+        check_int("substeps", self.substeps, 4, 100000)
+
+    @property
+    def zeta(self) -> float:
+        """Damping ratio ζ = 1/√(1 + 4 Q_i²) of the switch loop."""
+        return 1.0 / math.sqrt(1.0 + 4.0 * self.q_i**2)
+
+    @property
+    def gamma_inv(self) -> float:
+        """Inversion coefficient of the isolated loop, exp(−π/(2Q_i))."""
+        return inversion_from_q_i(self.q_i)

@@ -1,0 +1,143 @@
+"""The result of a time integration: :class:`Solution` and its :class:`Status`.
+
+After diffrax's ``RESULTS``: the status values are actionable messages.
+"""
+
+from __future__ import annotations
+
+import enum
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+import numpy as np
+from numpy.typing import NDArray
+
+from piezoflag.params.options import SolverOptions
+
+if TYPE_CHECKING:
+    from piezoflag.model.system import FlagSystem
+
+__all__ = ["EVENT_CLOSE_END", "EVENT_JUMP", "STATUS_FROM_CODE", "Solution", "Status"]
+
+FloatArray = NDArray[np.float64]
+
+
+class Status(enum.Enum):
+    """Outcome of a simulation; the value is a message for the user."""
+
+    SATURATED = "the limit cycle saturated (cycle-to-cycle change below tolerance)"
+    T_MAX = (
+        "t_max was reached before the cycle saturated; increase SolverOptions.t_max "
+        "or loosen saturation_tol"
+    )
+    BLEW_UP = (
+        "the solution blew up (|q| or the tip excursion exceeded blowup_amplitude): "
+        "the flag left the range of the O(y³) model"
+    )
+    SINGULAR = (
+        "the mass matrix became singular: amplitudes far beyond the weakly "
+        "nonlinear model's validity"
+    )
+    DECAYED = "the oscillation decayed: the flag is linearly stable at these parameters"
+    STATIONARY = (
+        "no periodic cycle (quasi-periodic or chaotic), but the cycle statistics are "
+        "stationary; metrics are averages over the last 2 x stationary_window cycles"
+    )
+
+
+#: Integer codes returned by the compiled time loop.
+STATUS_TMAX = 0  # reached t_max without saturating
+STATUS_SATURATED = 1
+STATUS_BLEW_UP = 2
+STATUS_SINGULAR = 3
+STATUS_DECAYED = 4
+STATUS_STATIONARY = 5  # no periodic cycle, but stationary statistics
+
+STATUS_FROM_CODE = {
+    STATUS_TMAX: Status.T_MAX,
+    STATUS_SATURATED: Status.SATURATED,
+    STATUS_BLEW_UP: Status.BLEW_UP,
+    STATUS_SINGULAR: Status.SINGULAR,
+    STATUS_DECAYED: Status.DECAYED,
+    STATUS_STATIONARY: Status.STATIONARY,
+}
+
+EVENT_JUMP, EVENT_CLOSE_END = 0, 2
+
+
+@dataclass(frozen=True, eq=False)
+class Solution:
+    """Raw result of a simulation.
+
+    Attributes
+    ----------
+    system : FlagSystem
+        The integrated system.
+    options : SolverOptions
+        Options used.
+    t : ndarray, shape (n_samples,)
+        Sample times (uniform grid, every ``record_stride`` steps).
+    x : ndarray, shape (n_samples, n_state)
+        Full states at the sample times.
+    cycles : ndarray, shape (n_cycles, 3 + n_acc + P)
+        One row per up-crossing of y(1, t): time, max and min of y(1) over the
+        cycle ending there, energy integrals (fluid, drag, harvested per pair,
+        switch per pair) at that instant, cumulative switch counts per pair.
+    events : ndarray, shape (n_events, 6)
+        Switch log: time, pair, v before, v after, energy lost, kind
+        (0 ideal jump, 2 end of a resolved closure).
+    status : Status
+        Outcome.
+    period_multiplicity : int
+        m of a saturated period-m cycle (1 for a simple cycle, 0 if none).
+    t_end : float
+        Final time.
+    x_end : ndarray, shape (n_state,)
+        Final state (use it to continue a run, e.g. in a sweep).
+    """
+
+    system: FlagSystem
+    options: SolverOptions
+    t: FloatArray
+    x: FloatArray
+    cycles: FloatArray
+    events: FloatArray
+    status: Status
+    t_end: float
+    x_end: FloatArray
+    period_multiplicity: int = 0
+
+    @property
+    def message(self) -> str:
+        """Human-readable outcome."""
+        return self.status.value
+
+    @property
+    def q(self) -> FloatArray:
+        """Modal amplitudes, shape (n_samples, N)."""
+        return self.x[:, : self.system.n_modes]
+
+    @property
+    def tip_deflection(self) -> FloatArray:
+        """y(1, t) = Σ q_j φ_j(1), shape (n_samples,)."""
+        return self.q @ self.system.basis.tip
+
+    @property
+    def tip_angle(self) -> FloatArray:
+        """θ(1, t) = y'(1) + y'(1)³/6 (y'(1) in the linear model)."""
+        yp = self.q @ self.system.basis.tip_slope
+        return yp + yp**3 / 6.0 if self.system.flag.nonlinear else yp
+
+    @property
+    def tip_angle_rate(self) -> FloatArray:
+        """θ̇(1, t)."""
+        n = self.system.n_modes
+        qd = self.x[:, n : 2 * n]
+        yp = self.q @ self.system.basis.tip_slope
+        ydp = qd @ self.system.basis.tip_slope
+        return ydp * (1.0 + 0.5 * yp**2) if self.system.flag.nonlinear else ydp
+
+    @property
+    def voltage(self) -> FloatArray:
+        """Pair voltages v_p(t), shape (n_samples, P)."""
+        return self.x[:, self.system.slices()["v"]]

@@ -1,0 +1,183 @@
+"""Galerkin discretisation: modal integrals and electrode operators.
+
+Everything the projected system (MODEL.md §5.3) needs that depends only on the
+basis and the electrode geometry, precomputed once:
+
+* quadrature nodes s_m, weights w_m, mode values φ, φ', φ'' at the nodes;
+* B_ij = ∫φ_iφ_j', C_ij = ∫φ_iφ_j'', λ_i⁴ (MODEL.md §5.2);
+* Φ_kl(s_m) = ∫_0^{s_m} φ_k'φ_l' with its own Gauss rule on [0, s_m];
+* the inertia tensor G_ijkl = ∫Φ_ijΦ_kl (tests only: at run time the solid
+  inertia is evaluated as ∫Y_iY_l, which is the same contraction);
+* electrode end points: Δθ_p = Σ_e c_pe θ(s_e) for the signed polarization
+  function of each pair (MODEL.md §1.3, (4.3)).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from piezoflag.circuits.electrode import ElectrodePair
+from piezoflag.model.modes import clamped_free_roots, gauss_legendre, mode_shapes
+
+__all__ = ["GalerkinBasis", "build_basis"]
+
+FloatArray = NDArray[np.float64]
+
+
+@dataclass(frozen=True, eq=False)
+class GalerkinBasis:
+    """Precomputed modal integrals and electrode operators.
+
+    Attributes
+    ----------
+    n_modes : int
+        N.
+    s, w : ndarray, shape (n_quad,)
+        Gauss–Legendre nodes and weights on [0, 1].
+    phi, dphi, ddphi : ndarray, shape (n_modes, n_quad)
+        φ, φ', φ'' at the nodes.
+    lam : ndarray, shape (n_modes,)
+        λ_n.
+    B, C : ndarray, shape (n_modes, n_modes)
+        ∫φ_iφ_j' and ∫φ_iφ_j''.
+    Phi : ndarray, shape (n_modes, n_modes, n_quad)
+        Φ_kl(s_m).
+    tip : ndarray, shape (n_modes,)
+        φ_n(1) = 2(−1)^{n+1}.
+    tip_slope : ndarray, shape (n_modes,)
+        φ_n'(1).
+    end_slopes : ndarray, shape (n_ends, n_modes)
+        φ_n'(s_e) at every electrode end point.
+    end_coef : ndarray, shape (n_pairs, n_ends)
+        Signed coefficients c_pe of Δθ_p = Σ_e c_pe θ(s_e).
+    ell : ndarray, shape (n_pairs,)
+        Electrode lengths ℓ_p.
+    """
+
+    n_modes: int
+    s: FloatArray
+    w: FloatArray
+    phi: FloatArray
+    dphi: FloatArray
+    ddphi: FloatArray
+    lam: FloatArray
+    B: FloatArray
+    C: FloatArray
+    Phi: FloatArray
+    tip: FloatArray
+    tip_slope: FloatArray
+    end_slopes: FloatArray
+    end_coef: FloatArray
+    ell: FloatArray
+
+    @property
+    def lam4(self) -> FloatArray:
+        """λ_n⁴, the diagonal of the bending stiffness K = ∫φ''φ''."""
+        return self.lam**4
+
+    def inertia_tensor(self) -> FloatArray:
+        """G_ijkl = ∫_0^1 Φ_ij(s) Φ_kl(s) ds, shape (N, N, N, N) (MODEL.md §5.2)."""
+        return np.einsum("ijm,klm,m->ijkl", self.Phi, self.Phi, self.w)
+
+    def linear_coupling(self) -> FloatArray:
+        """χ_{p,i} = Σ_e c_pe φ_i'(s_e), shape (n_pairs, N) (MODEL.md (6.1))."""
+        return self.end_coef @ self.end_slopes
+
+
+def _cumulative_slope_products(
+    n_modes: int, s_nodes: FloatArray, n_sub: int
+) -> FloatArray:
+    """Φ_kl(s_m) = ∫_0^{s_m} φ_k'φ_l' ds with an n_sub-point Gauss rule per node."""
+    xg, wg = np.polynomial.legendre.leggauss(n_sub)
+    out = np.empty((n_modes, n_modes, s_nodes.size))
+    for m, sm in enumerate(s_nodes):
+        x = 0.5 * sm * (xg + 1.0)
+        wt = 0.5 * sm * wg
+        d = mode_shapes(x, n_modes, 1)[1]
+        out[:, :, m] = (d * wt) @ d.T
+    return out
+
+
+def build_basis(
+    n_modes: int,
+    pairs: Sequence[ElectrodePair],
+    n_quad: int | None = None,
+    n_sub: int = 80,
+) -> GalerkinBasis:
+    """Precompute the Galerkin basis for N modes and the given electrode pairs.
+
+    Parameters
+    ----------
+    n_modes
+        Number N of clamped-free modes.
+    pairs
+        Electrode pairs (only their geometry is used here).
+    n_quad
+        Gauss–Legendre nodes on [0, 1]; default ``max(80, 12 N)``.
+    n_sub
+        Gauss points per node for Φ_kl (MODEL.md §5.2: about 80 is plenty).
+
+    Returns
+    -------
+    GalerkinBasis
+
+    Examples
+    --------
+    >>> b = build_basis(4, [])
+    >>> np.round(b.B[0, :2], 6)
+    array([ 2.      , -4.759461])
+    """
+    nq = n_quad if n_quad is not None else max(80, 12 * n_modes)
+    s, w = gauss_legendre(nq)
+    shapes = mode_shapes(s, n_modes, 2)
+    phi, dphi, ddphi = shapes[0], shapes[1], shapes[2]
+    lam = clamped_free_roots(n_modes)
+    B = (phi * w) @ dphi.T
+    C = (phi * w) @ ddphi.T
+    Phi = _cumulative_slope_products(n_modes, s, min(n_sub, max(40, 4 * n_modes + 20)))
+    tipv = mode_shapes(np.array([1.0]), n_modes, 1)
+    ends: list[float] = []
+    coef_rows: list[dict[int, float]] = []
+    for pair in pairs:
+        row: dict[int, float] = {}
+        for s0, s1, sign in pair.parts:
+            for pos, c in ((s1, sign), (s0, -sign)):
+                if pos in ends:
+                    e = ends.index(pos)
+                else:
+                    ends.append(pos)
+                    e = len(ends) - 1
+                row[e] = row.get(e, 0.0) + c
+        coef_rows.append(row)
+    n_ends = len(ends)
+    end_coef = np.zeros((len(pairs), n_ends))
+    for p, row in enumerate(coef_rows):
+        for e, c in row.items():
+            end_coef[p, e] = c
+    end_slopes = (
+        mode_shapes(np.array(ends), n_modes, 1)[1].T
+        if n_ends
+        else np.zeros((0, n_modes))
+    )
+    ell = np.array([p.length for p in pairs], dtype=float)
+    return GalerkinBasis(
+        n_modes=n_modes,
+        s=s,
+        w=w,
+        phi=phi,
+        dphi=dphi,
+        ddphi=ddphi,
+        lam=lam,
+        B=B,
+        C=C,
+        Phi=Phi,
+        tip=tipv[0, :, 0].copy(),
+        tip_slope=tipv[1, :, 0].copy(),
+        end_slopes=np.ascontiguousarray(end_slopes),
+        end_coef=end_coef,
+        ell=ell,
+    )

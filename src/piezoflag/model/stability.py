@@ -1,0 +1,210 @@
+"""Linear stability of the coupled flag (MODEL.md §6).
+
+Linearised Galerkin system (MODEL.md (6.1)), resistive loads on every pair
+(an SSHI pair is linearised as its resistive load: switching is nonlinear):
+
+    (1 + 𝓜) q̈ + 2𝓜 B q̇ + (Λ⁴/U*² + 𝓜 C) q − (α/U*) Σ_p χ_p v_p = 0,
+    v̇_p + v_p/β_p + (α/(U* ℓ_p)) χ_pᵀ q̇ = 0.
+
+The drag is quadratic, so the threshold does not depend on C_d.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.optimize import brentq
+
+from piezoflag.circuits.electrode import ElectrodePair
+from piezoflag.errors import PiezoflagError, check_range
+from piezoflag.model.galerkin import GalerkinBasis, build_basis
+from piezoflag.params.flag import FlagParams
+
+__all__ = [
+    "LinearMode",
+    "StabilityThreshold",
+    "critical_velocity",
+    "eigenvalues",
+    "leading_mode",
+    "linear_matrix",
+]
+
+
+def linear_matrix(
+    flag: FlagParams,
+    pairs: Sequence[ElectrodePair] = (),
+    basis: GalerkinBasis | None = None,
+) -> NDArray[np.float64]:
+    """First-order matrix 𝔸 with Ẋ = 𝔸X, X = (q, q̇, v) (MODEL.md §6.2).
+
+    ``basis`` may be passed to reuse precomputed modal integrals (it must have
+    been built for ``flag.n_modes`` and ``pairs``).
+
+    Examples
+    --------
+    >>> A = linear_matrix(FlagParams(u_star=10, m_star=1, h_star=0.5, n_modes=4))
+    >>> A.shape
+    (8, 8)
+    """
+    pairs = tuple(pairs)
+    b = (
+        basis
+        if basis is not None
+        else build_basis(flag.n_modes, pairs, flag.quad_nodes)
+    )
+    n, p = flag.n_modes, len(pairs)
+    Mc = flag.added_mass
+    m = 1.0 + Mc
+    K = np.diag(b.lam4) / flag.u_star**2 + Mc * b.C
+    Cd = 2.0 * Mc * b.B
+    chi = b.linear_coupling()  # (P, N)
+    kc = np.array([pr.circuit.alpha / flag.u_star for pr in pairs])
+    beta = np.array([pr.circuit.beta for pr in pairs])
+    ell = b.ell
+    A = np.zeros((2 * n + p, 2 * n + p))
+    A[:n, n : 2 * n] = np.eye(n)
+    A[n : 2 * n, :n] = -K / m
+    A[n : 2 * n, n : 2 * n] = -Cd / m
+    if p:
+        A[n : 2 * n, 2 * n :] = (chi.T * kc) / m
+        A[2 * n :, n : 2 * n] = -(kc / ell)[:, None] * chi
+        A[2 * n :, 2 * n :] = -np.diag(1.0 / beta)
+    return A
+
+
+def eigenvalues(
+    flag: FlagParams,
+    pairs: Sequence[ElectrodePair] = (),
+    basis: GalerkinBasis | None = None,
+) -> NDArray[np.complex128]:
+    """Eigenvalues σ of the linearised system, sorted by decreasing Re σ."""
+    ev = np.linalg.eigvals(linear_matrix(flag, pairs, basis))
+    return ev[np.argsort(-ev.real, kind="stable")]
+
+
+@dataclass(frozen=True, kw_only=True, slots=True)
+class LinearMode:
+    """Leading linear eigenvalue σ = growth_rate + i·omega (Im σ ≥ 0)."""
+
+    growth_rate: float
+    omega: float
+
+    @property
+    def frequency(self) -> float:
+        """f = ω/2π in units of U∞/L."""
+        return self.omega / (2.0 * np.pi)
+
+    def to_dict(self) -> dict[str, float]:
+        """JSON-ready dictionary."""
+        return {
+            "growth_rate": self.growth_rate,
+            "omega": self.omega,
+            "frequency": self.frequency,
+        }
+
+
+def leading_mode(
+    flag: FlagParams,
+    pairs: Sequence[ElectrodePair] = (),
+    basis: GalerkinBasis | None = None,
+) -> LinearMode:
+    """Leading eigenvalue (largest growth rate, oscillatory branch preferred).
+
+    Examples
+    --------
+    >>> m = leading_mode(FlagParams(u_star=14.5, m_star=0.67, h_star=0.3, n_modes=8))
+    >>> m.growth_rate > 0
+    True
+    """
+    ev = eigenvalues(flag, pairs, basis)
+    ev = ev[ev.imag >= -1e-12]
+    k = int(np.argmax(ev.real))
+    return LinearMode(growth_rate=float(ev[k].real), omega=float(abs(ev[k].imag)))
+
+
+@dataclass(frozen=True, kw_only=True, slots=True)
+class StabilityThreshold:
+    """Critical reduced velocity U*_c and the frequency ω_c = |Im σ| there."""
+
+    u_star_c: float
+    omega_c: float
+    scan_step: float
+
+    def to_dict(self) -> dict[str, float]:
+        """JSON-ready dictionary."""
+        return {
+            "u_star_c": self.u_star_c,
+            "omega_c": self.omega_c,
+            "frequency_c": self.omega_c / (2 * np.pi),
+        }
+
+
+def critical_velocity(
+    flag: FlagParams,
+    pairs: Sequence[ElectrodePair] = (),
+    *,
+    u_min: float = 0.5,
+    u_max: float = 60.0,
+    step: float = 0.05,
+    xtol: float = 1e-10,
+) -> StabilityThreshold:
+    """Smallest U* where the leading growth rate crosses zero (MODEL.md §6.2).
+
+    Scans U* upward from ``u_min`` in steps of ``step`` (≤ 0.05, so branch
+    jumps are not skipped) and refines the first sign change with Brent's
+    method. Only ``flag``'s non-velocity parameters matter.
+
+    Raises
+    ------
+    PiezoflagError
+        If the flag is stable over the whole scan.
+
+    Examples
+    --------
+    >>> flag = FlagParams(u_star=10, m_star=0.67, h_star=0.3, n_modes=8)
+    >>> th = critical_velocity(flag)
+    >>> 12 < th.u_star_c < 14.5
+    True
+    """
+    check_range(
+        "step",
+        step,
+        low=0.0,
+        high=0.05,
+        low_open=True,
+        hint="a coarser scan can jump over a branch switch.",
+    )
+    check_range("u_min", u_min, low=0.0, low_open=True)
+    check_range("u_max", u_max, low=u_min, low_open=True)
+    pairs = tuple(pairs)
+    basis = build_basis(flag.n_modes, pairs, flag.quad_nodes)
+
+    def rate(u: float) -> float:
+        return leading_mode(
+            dataclasses.replace(flag, u_star=u), pairs, basis
+        ).growth_rate
+
+    u_prev = u_min
+    r_prev = rate(u_prev)
+    if r_prev > 0:
+        raise PiezoflagError(
+            f"the flag is already unstable at u_min={u_min}; lower u_min."
+        )
+    n = int(np.ceil((u_max - u_min) / step))
+    for k in range(1, n + 1):
+        u = min(u_min + k * step, u_max)
+        r = rate(u)
+        if r > 0:
+            uc = brentq(rate, u_prev, u, xtol=xtol, rtol=1e-14)
+            m = leading_mode(dataclasses.replace(flag, u_star=uc), pairs, basis)
+            return StabilityThreshold(
+                u_star_c=float(uc), omega_c=m.omega, scan_step=step
+            )
+        u_prev, r_prev = u, r
+    raise PiezoflagError(
+        f"no flutter threshold found for U* in [{u_min}, {u_max}]; raise u_max."
+    )

@@ -1,0 +1,575 @@
+"""Data of the seed paper's figures, computed with piezoflag.
+
+Each ``figure_*`` function returns an :class:`xarray.Dataset` that describes
+itself: the parameters, the resolution preset, :data:`~piezoflag.limit_cycle.
+CONVENTIONS` and the version are stored as attributes, and every point carries
+its validity flags (``valid``, ``saturated``, ``blew_up``) so that runs beyond
+the cubic model's range are never plotted as if they were good.
+:func:`make_figure` computes a figure, writes ``fig<NAME>.nc`` and renders
+``fig<NAME>.png``/``.pdf`` through :mod:`piezoflag.plot`.
+
+Figures ([SSHI16] = ``shared/papers/sshi_piezoelectric_flags.tex``; paper
+operating point U* = 14.5, M* = 0.67, H* = 0.3, C_d = 1.8, one full-length
+pair unless stated):
+
+``1d``  v(t) and θ(L, t), standard and SSHI, open circuit (β = 1e4), α = 0.065.
+``2``   η(β), standard / ideal SSHI / resolved SSHI (Γ = 180), α = 0.065,
+        Q_i = 1.9, with each optimum and the weak-coupling closed forms.
+``3``   phase portraits (θ(L), θ̇(L)) and voltage cycles (θ(L), v) at
+        α = 0.05 and 0.5 (β = 0.9 standard, β = 4 SSHI, Q_i = 1.9, Γ = 180).
+``4``   η at the optimal β vs α, full-length and optimal electrode, and the
+        relative SSHI gain.
+``5``   SSHI η(β) for several Q_i at α = 0.25, Γ = 180; η_max and β_opt(Q_i).
+
+The β scans and optimal loads use :func:`piezoflag.sweep.optimize` (seed
+sweep + bounded search on ln β); the electrode optimum uses
+:func:`piezoflag.electrode.optimize_electrode`.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+import time
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from piezoflag._version import __version__
+from piezoflag.analysis.electrode import (
+    ElectrodePrediction,
+    optimal_x,
+    optimize_electrode,
+    predict_electrode,
+)
+from piezoflag.analysis.limit_cycle import LimitCycle, limit_cycle, params_dict
+from piezoflag.circuits.registry import Circuit
+from piezoflag.circuits.sshi import SSHICircuit, p_sshi
+from piezoflag.circuits.sshi_rlc import SSHIRLCCircuit
+from piezoflag.circuits.standard import StandardCircuit, p_standard
+from piezoflag.paper.common import (
+    ALPHA_EXP,
+    BETA_OPEN,
+    FULL,
+    GAMMA_LC,
+    Q_I,
+    QUICK,
+    RECORD_KEYS,
+    Resolution,
+    dataset_attrs,
+    full_pair,
+    import_xarray,
+    last_cycles_window,
+    optimum_over_beta,
+    pmap,
+    records_to_vars,
+    resolution_flag,
+    resolution_options,
+    seed_records,
+    spectral_fraction,
+    summarize,
+)
+from piezoflag.params.flag import FlagParams
+from piezoflag.params.options import SolverOptions
+
+__all__ = [
+    "FIGURES",
+    "FULL",
+    "QUICK",
+    "Resolution",
+    "figure_1d",
+    "figure_2",
+    "figure_3",
+    "figure_4",
+    "figure_5",
+    "load_figure_data",
+    "make_figure",
+    "optimum_over_beta",
+    "spectral_fraction",
+    "summarize",
+]
+
+
+# ---------------------------------------------------------------------------
+# Figure 1(d): open-circuit time series
+# ---------------------------------------------------------------------------
+
+
+def _series(lc: LimitCycle, n_cycles: int, n_samples: int) -> dict[str, np.ndarray]:
+    """Last ``n_cycles`` whole cycles resampled on ``n_samples`` points."""
+    sol = lc.solution
+    cyc = sol.cycles
+    k = max(1, min(n_cycles, len(cyc) - 2))
+    t0, t1 = cyc[-1 - k, 0], cyc[-1, 0]
+    t = np.linspace(t0, t1, n_samples)
+    out = {"t": t - t0}
+    for key, arr in (
+        ("theta", sol.tip_angle),
+        ("theta_dot", sol.tip_angle_rate),
+        ("v", sol.voltage[:, 0]),
+        ("y_tip", sol.tip_deflection),
+    ):
+        out[key] = np.interp(t, sol.t, arr)
+    return out
+
+
+def _task_series(
+    flag: FlagParams,
+    circuit: Circuit,
+    options: SolverOptions,
+    n_cycles: int,
+    n_samples: int,
+) -> tuple[dict[str, float], dict[str, Any]]:
+    lc = limit_cycle(flag, full_pair(circuit), options)
+    rec = summarize(lc)
+    ser = _series(lc, n_cycles, n_samples)
+    # energy per cycle (claim C5): P_e T, piezo work −(α/U*)∮v dθ (MODEL.md (2.4))
+    win, k = last_cycles_window(lc)
+    th, v = lc.solution.tip_angle[win], lc.solution.voltage[win, 0]
+    loop = float(np.sum(0.5 * (v[1:] + v[:-1]) * np.diff(th)) / max(k, 1))
+    period = 1.0 / lc.frequency if lc.frequency > 0 else math.nan
+    rec.update(
+        period=period,
+        energy_harvested=lc.power * period,
+        energy_switch=lc.switch_loss * period,
+        loop_integral=loop,
+        piezo_work=-circuit.alpha / flag.u_star * loop,
+        beta=circuit.beta,
+        alpha=circuit.alpha,
+    )
+    return rec, ser
+
+
+def figure_1d(res: Resolution = FULL) -> Any:
+    """Fig. 1(d): v(t) and θ(L,t), standard and SSHI in open circuit.
+
+    Open circuit is β = 1e4 (≫ 1/ω); α = 0.065; SSHI inverts at the extrema
+    of θ(L) with γ = exp(−π/(2 Q_i)), Q_i = 1.9 (ideal inversion).
+    """
+    t0 = time.perf_counter()
+    flag, opts = resolution_flag(res), resolution_options(res)
+    circs = {
+        "standard": StandardCircuit(alpha=ALPHA_EXP, beta=BETA_OPEN),
+        "sshi": SSHICircuit(alpha=ALPHA_EXP, beta=BETA_OPEN, q_i=Q_I),
+    }
+    out = pmap(
+        _task_series, [(flag, c, opts, 3, 1500) for c in circs.values()], res.jobs
+    )
+    xr = import_xarray()
+    names = list(circs)
+    ds = xr.Dataset(
+        {
+            k: (("circuit", "sample"), np.array([o[1][k] for o in out]))
+            for k in ("t", "theta", "theta_dot", "v", "y_tip")
+        }
+        | {
+            k: ("circuit", np.array([o[0][k] for o in out]))
+            for k in (*RECORD_KEYS, "period", "energy_harvested", "energy_switch")
+        },
+        coords={"circuit": names},
+    )
+    params = {"flag": params_dict(flag, ())} | {
+        n: params_dict(flag, full_pair(c))["pairs"][0] for n, c in circs.items()
+    }
+    ds.attrs = dataset_attrs(
+        "1d", "Open-circuit voltage and trailing-edge angle", res, params, t0
+    )
+    return ds
+
+
+# ---------------------------------------------------------------------------
+# Figure 2: efficiency vs load, alpha = 0.065
+# ---------------------------------------------------------------------------
+
+
+def _uncoupled(flag: FlagParams, options: SolverOptions) -> LimitCycle:
+    return limit_cycle(flag, (), options)
+
+
+def _weak_curve(
+    pred: ElectrodePrediction, flag: FlagParams, circuit: Circuit, betas: np.ndarray
+) -> np.ndarray:
+    """Weak-coupling η(β) of the full electrode (MODEL.md (6.2), (6.3))."""
+    x = betas * pred.omega
+    p = (
+        p_standard(x)
+        if isinstance(circuit, StandardCircuit)
+        else p_sshi(x, circuit.gamma_inv)
+    )
+    power = circuit.alpha**2 * pred.omega * pred.objective_full * p / flag.u_star**2
+    return 2.0 * power / (flag.m_star * pred.amplitude)
+
+
+def figure_2(res: Resolution = FULL) -> Any:
+    """Fig. 2: η(β) for standard, ideal SSHI and resolved SSHI (Γ = 180).
+
+    α = 0.065, Q_i = 1.9. Each curve's optimum is refined by a bounded Brent
+    search on ln β between the neighbours of the best grid point; the
+    weak-coupling closed forms on the uncoupled cycle are stored alongside.
+    """
+    t0 = time.perf_counter()
+    flag, opts = resolution_flag(res), resolution_options(res)
+    circs = {
+        "standard": StandardCircuit(alpha=ALPHA_EXP, beta=1.0),
+        "sshi": SSHICircuit(alpha=ALPHA_EXP, beta=1.0, q_i=Q_I),
+        "sshi_rlc": SSHIRLCCircuit(alpha=ALPHA_EXP, beta=1.0, q_i=Q_I, gamma=GAMMA_LC),
+    }
+    out = []
+    for c in circs.values():
+        best, seed = optimum_over_beta(
+            flag,
+            c,
+            (0.1, 30.0),
+            opts,
+            n_seed=res.n_beta_fig2,
+            xatol=res.beta_xatol,
+            workers=res.jobs,
+        )
+        out.append((seed_records(seed), best))
+    pred = predict_electrode(flag, circs["standard"], base=_uncoupled(flag, opts))
+    fine = np.geomspace(0.1, 30.0, 200)
+    xr = import_xarray()
+    data = records_to_vars([o[0] for o in out], ("circuit", "beta"), RECORD_KEYS)
+    betas = np.array([r["beta"] for r in out[0][0]])
+    for k in ("beta", "efficiency", "amplitude", "frequency", "valid"):
+        data[f"opt_{k}"] = ("circuit", np.array([o[1][k] for o in out]))
+    data["weak_efficiency"] = (
+        ("circuit", "beta_fine"),
+        np.array([_weak_curve(pred, flag, c, fine) for c in circs.values()]),
+    )
+    data["weak_beta_opt"] = (
+        "circuit",
+        np.array([optimal_x(c) / pred.omega for c in circs.values()]),
+    )
+    ds = xr.Dataset(
+        data, coords={"circuit": list(circs), "beta": betas, "beta_fine": fine}
+    )
+    params = {"flag": params_dict(flag, ())} | {
+        n: params_dict(flag, full_pair(c))["pairs"][0] for n, c in circs.items()
+    }
+    params["uncoupled"] = {
+        "omega": pred.omega,
+        "amplitude": pred.amplitude,
+        "theta_tip_harmonic": float(np.sqrt(pred.objective_full)),
+    }
+    ds.attrs = dataset_attrs("2", "Efficiency vs load, alpha = 0.065", res, params, t0)
+    return ds
+
+
+# ---------------------------------------------------------------------------
+# Figure 3: phase portraits and voltage cycles
+# ---------------------------------------------------------------------------
+
+FIG3_RUNS = (
+    ("standard", 0.05, 0.9),
+    ("sshi_rlc", 0.05, 4.0),
+    ("standard", 0.5, 0.9),
+    ("sshi_rlc", 0.5, 4.0),
+)
+
+
+def _circuit(kind: str, alpha: float, beta: float, q_i: float = Q_I) -> Circuit:
+    if kind == "standard":
+        return StandardCircuit(alpha=alpha, beta=beta)
+    if kind == "sshi":
+        return SSHICircuit(alpha=alpha, beta=beta, q_i=q_i)
+    return SSHIRLCCircuit(alpha=alpha, beta=beta, q_i=q_i, gamma=GAMMA_LC)
+
+
+def figure_3(res: Resolution = FULL) -> Any:
+    """Fig. 3: (θ(L), θ̇(L)) and (θ(L), v) cycles at α = 0.05 and 0.5.
+
+    β = 0.9 (standard) and β = 4 (SSHI, Q_i = 1.9, Γ = 180), as in the
+    paper. Per cycle: harvested energy E_h = P_e T, switch loss P_s T, the
+    loop integral ∮v dθ(L) and the piezoelectric work W = −(α/U*)∮v dθ
+    (MODEL.md (2.4): W = E_h + switch loss per cycle). The θ–v loop area is
+    therefore the energy that leaves the flag, not the harvested energy.
+    """
+    t0 = time.perf_counter()
+    flag, opts = resolution_flag(res), resolution_options(res)
+    circs = [_circuit(k, a, b) for k, a, b in FIG3_RUNS]
+    out = pmap(_task_series, [(flag, c, opts, 2, 1200) for c in circs], res.jobs)
+    xr = import_xarray()
+    labels = [f"{k}_a{a:g}" for k, a, _ in FIG3_RUNS]
+    keys = (
+        *RECORD_KEYS,
+        "period",
+        "energy_harvested",
+        "energy_switch",
+        "loop_integral",
+        "piezo_work",
+        "beta",
+        "alpha",
+    )
+    ds = xr.Dataset(
+        {
+            k: (("run", "sample"), np.array([o[1][k] for o in out]))
+            for k in ("t", "theta", "theta_dot", "v", "y_tip")
+        }
+        | {k: ("run", np.array([o[0][k] for o in out])) for k in keys},
+        coords={"run": labels, "kind": ("run", [k for k, _, _ in FIG3_RUNS])},
+    )
+    params = {"flag": params_dict(flag, ())} | {
+        lab: params_dict(flag, full_pair(c))["pairs"][0]
+        for lab, c in zip(labels, circs, strict=True)
+    }
+    ds.attrs = dataset_attrs("3", "Phase portraits and voltage cycles", res, params, t0)
+    return ds
+
+
+# ---------------------------------------------------------------------------
+# Figure 4: efficiency vs coupling, full-length and optimal electrode
+# ---------------------------------------------------------------------------
+
+
+def _task_fig4(
+    flag: FlagParams, circuit: Circuit, base: LimitCycle, res: Resolution
+) -> dict[str, dict[str, float]]:
+    opts = resolution_options(res)
+    pred = predict_electrode(flag, circuit, base=base)
+    # workers=1: this task already runs in a worker process
+    full, _ = optimum_over_beta(
+        flag,
+        circuit,
+        (pred.beta / 3.0, pred.beta * 3.0),
+        opts,
+        n_seed=3,
+        xatol=res.beta_xatol,
+        workers=1,
+    )
+    full.update(s_minus=0.0, s_plus=1.0)
+    opt = optimize_electrode(
+        flag,
+        circuit,
+        grid=res.electrode_grid,
+        grid_step=res.electrode_step,
+        maxfev=res.electrode_maxfev,
+        options=opts,
+        prediction=pred,
+    )
+    best = summarize(opt.result)
+    best.update(
+        beta=opt.beta[0],
+        s_minus=opt.s_minus,
+        s_plus=opt.s_plus,
+        n_evaluations=float(opt.n_evaluations),
+    )
+    if full["valid"] and full["efficiency"] > best["efficiency"]:
+        best = dict(full)  # the full electrode is admissible: keep the better one
+    pred_rec = {
+        "s_minus": pred.s_minus,
+        "s_plus": pred.s_plus,
+        "beta": pred.beta,
+        "efficiency": pred.efficiency,
+        "efficiency_full": pred.efficiency_full,
+    }
+    return {"full": full, "optimal": best, "prediction": pred_rec}
+
+
+def figure_4(res: Resolution = FULL) -> Any:
+    """Fig. 4: η at the optimal β vs α; full-length and optimal electrode.
+
+    For each α and circuit (standard; SSHI with Q_i = 1.9, Γ = 180) the load
+    is optimised (bounded Brent on ln β) for the full-length pair, and the
+    electrode [s⁻, s⁺] jointly with β by
+    :func:`~piezoflag.electrode.optimize_electrode` (weak-coupling predictor,
+    coarse grid, Nelder–Mead). Panel (b) is η_SSHI/η_std − 1.
+    """
+    t0 = time.perf_counter()
+    flag, opts = resolution_flag(res), resolution_options(res)
+    base = _uncoupled(flag, opts)
+    kinds = ("standard", "sshi_rlc")
+    tasks = [
+        (flag, _circuit(k, a, 1.0), base, res) for a in res.alphas_fig4 for k in kinds
+    ]
+    out = pmap(_task_fig4, tasks, res.jobs)
+    na, nk = len(res.alphas_fig4), len(kinds)
+    xr = import_xarray()
+    data: dict[str, Any] = {}
+    keys = (*RECORD_KEYS, "beta", "s_minus", "s_plus")
+    for k in keys:
+        arr = np.array([[o[e][k] for e in ("full", "optimal")] for o in out])
+        data[k] = (("alpha", "circuit", "electrode"), arr.reshape(na, nk, 2))
+    for k in ("s_minus", "s_plus", "beta", "efficiency", "efficiency_full"):
+        data[f"pred_{k}"] = (
+            ("alpha", "circuit"),
+            np.array([o["prediction"][k] for o in out]).reshape(na, nk),
+        )
+    eta = data["efficiency"][1]
+    data["sshi_gain"] = (("alpha", "electrode"), eta[:, 1, :] / eta[:, 0, :] - 1.0)
+    ds = xr.Dataset(
+        data,
+        coords={
+            "alpha": list(res.alphas_fig4),
+            "circuit": list(kinds),
+            "electrode": ["full", "optimal"],
+        },
+    )
+    params = {
+        "flag": params_dict(flag, ()),
+        "q_i": Q_I,
+        "gamma": GAMMA_LC,
+        "electrode_search": {
+            "grid": res.electrode_grid,
+            "step": res.electrode_step,
+            "maxfev": res.electrode_maxfev,
+        },
+    }
+    ds.attrs = dataset_attrs(
+        "4", "Efficiency vs coupling; optimal electrode", res, params, t0
+    )
+    return ds
+
+
+# ---------------------------------------------------------------------------
+# Figure 5: SSHI efficiency vs load for several Q_i
+# ---------------------------------------------------------------------------
+
+
+def figure_5(res: Resolution = FULL) -> Any:
+    """Fig. 5: SSHI η(β) for several Q_i at α = 0.25, Γ = 180.
+
+    Stores η_max and β_opt per Q_i (refined as in Fig. 2) and the
+    weak-coupling optimum β = x_opt(γ)/ω of CIRCUITS.md §2.3.
+    """
+    t0 = time.perf_counter()
+    flag, opts = resolution_flag(res), resolution_options(res)
+    alpha = 0.25
+    circs = [
+        SSHIRLCCircuit(alpha=alpha, beta=1.0, q_i=q, gamma=GAMMA_LC)
+        for q in res.q_values_fig5
+    ]
+    out = []
+    for c in circs:
+        best, seed = optimum_over_beta(
+            flag,
+            c,
+            (0.3, 60.0),
+            opts,
+            n_seed=res.n_beta_fig5,
+            xatol=res.beta_xatol,
+            workers=res.jobs,
+        )
+        out.append((seed_records(seed), best))
+    base = _uncoupled(flag, opts)
+    pred = predict_electrode(flag, circs[0], base=base)
+    xr = import_xarray()
+    data = records_to_vars([o[0] for o in out], ("q_i", "beta"), RECORD_KEYS)
+    betas = np.array([r["beta"] for r in out[0][0]])
+    for k in ("beta", "efficiency", "amplitude", "frequency", "valid"):
+        data[f"opt_{k}"] = ("q_i", np.array([o[1][k] for o in out]))
+    data["weak_beta_opt"] = (
+        "q_i",
+        np.array([optimal_x(c) / pred.omega for c in circs]),
+    )
+    ds = xr.Dataset(data, coords={"q_i": list(res.q_values_fig5), "beta": betas})
+    params = {
+        "flag": params_dict(flag, ()),
+        "alpha": alpha,
+        "gamma": GAMMA_LC,
+        "circuit": "sshi-rlc",
+        "uncoupled_omega": pred.omega,
+    }
+    ds.attrs = dataset_attrs(
+        "5", "SSHI efficiency vs load for several Q_i", res, params, t0
+    )
+    return ds
+
+
+# ---------------------------------------------------------------------------
+# Registry and driver
+# ---------------------------------------------------------------------------
+
+FIGURES: dict[str, Callable[[Resolution], Any]] = {
+    "1d": figure_1d,
+    "2": figure_2,
+    "3": figure_3,
+    "4": figure_4,
+    "5": figure_5,
+}
+
+
+def load_figure_data(path: str | Path) -> Any:
+    """Read a figure's netCDF file back (flags as 0/1 floats)."""
+    xr = import_xarray()
+    with xr.open_dataset(path) as ds:
+        return ds.load()
+
+
+def _write_netcdf(ds: Any, path: Path) -> None:
+    for eng in ("h5netcdf", "netcdf4", "scipy"):
+        try:
+            ds.to_netcdf(path, engine=eng)
+            return
+        except (ImportError, ValueError):
+            continue
+    raise RuntimeError(f"no netCDF engine could write {path}")  # pragma: no cover
+
+
+def make_figure(
+    name: str,
+    out: str | Path = "figures_out",
+    *,
+    quick: bool = False,
+    jobs: int | None = None,
+    reuse: bool = False,
+    formats: Sequence[str] = ("png", "pdf"),
+) -> dict[str, Any]:
+    """Compute (or reuse) one figure's data, write it and render it.
+
+    Parameters
+    ----------
+    name
+        One of :data:`FIGURES` (``"1d"``, ``"2"``, ``"3"``, ``"4"``, ``"5"``).
+    out
+        Output directory (created).
+    quick
+        Use the :data:`QUICK` preset instead of :data:`FULL`.
+    jobs
+        Worker processes (default: all cores).
+    reuse
+        Load ``fig<NAME>.nc`` if it exists with the same resolution and
+        version instead of recomputing.
+    formats
+        Image formats written by :mod:`piezoflag.plot`.
+
+    Returns
+    -------
+    dict
+        ``dataset``, ``paths`` (list of written files), ``reused`` (bool).
+
+    Raises
+    ------
+    ValueError
+        For an unknown figure name.
+    """
+    if name not in FIGURES:
+        raise ValueError(
+            f"unknown figure {name!r}; choose one of {', '.join(FIGURES)}."
+        )
+    res = dataclasses.replace(QUICK if quick else FULL, jobs=jobs)
+    outdir = Path(out)
+    outdir.mkdir(parents=True, exist_ok=True)
+    nc = outdir / f"fig{name}.nc"
+    ds, reused = None, False
+    if reuse and nc.is_file():
+        old = load_figure_data(nc)
+        want = {k: v for k, v in res.to_dict().items() if k != "jobs"}
+        have = {
+            k: v
+            for k, v in json.loads(old.attrs.get("resolution", "{}")).items()
+            if k != "jobs"
+        }
+        have = {k: tuple(v) if isinstance(v, list) else v for k, v in have.items()}
+        if have == want and old.attrs.get("piezoflag_version") == __version__:
+            ds, reused = old, True
+    if ds is None:
+        ds = FIGURES[name](res)
+        _write_netcdf(ds, nc)
+    from piezoflag import plot
+
+    paths = [nc, *plot.render(name, ds, outdir / f"fig{name}", formats=formats)]
+    return {"dataset": ds, "paths": paths, "reused": reused}

@@ -1,0 +1,103 @@
+"""Options of the time integration and of the limit-cycle detection."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Literal
+
+from piezoflag.errors import check_range
+from piezoflag.params.validate import check_choice, check_int
+
+__all__ = ["SolverOptions"]
+
+
+@dataclass(frozen=True, kw_only=True, slots=True)
+class SolverOptions:
+    """Time-integration and limit-cycle detection options.
+
+    Parameters
+    ----------
+    dt
+        RK4 time step in flow units L/U∞, or ``None`` (default) for a step
+        chosen by measured accuracy (benchmarks/README.md): 0.03 when no pair
+        switches, 0.008 with SSHI pairs (each inversion makes the high modes
+        ring into the next trigger, so the switch times need the finer step),
+        and never above half the RK4 stability limit 2.8/ω_N. See
+        :func:`piezoflag.integrate.default_time_step`.
+    t_max
+        Longest simulated time; the run reports ``saturated=False`` if the
+        cycle has not converged by then. Default 1500.
+    t_min
+        Shortest simulated time before saturation may be declared.
+    saturation_tol
+        Relative cycle-to-cycle change of A and P_e below which the cycle is
+        saturated (default 1e-5).
+    saturation_cycles
+        Number of consecutive converged cycles required (default 4). A
+        period-m cycle (m ≤ 4, seen at strong SSHI coupling) saturates when
+        cycle k matches cycle k − m for ``saturation_cycles``·m cycles.
+    stationary_tol, stationary_window
+        A run with no periodic cycle is declared statistically stationary when
+        the mean A and P_e over the last ``stationary_window`` cycles and the
+        window before agree to ``stationary_tol`` (defaults 2e-3 and 30; a
+        window of 0 disables the test).
+    average_cycles
+        Number of final whole cycles over which metrics are averaged.
+    perturbation
+        Initial q₁(0) when no initial state is given (MODEL.md §5.4: 1e-3).
+    record_stride
+        Keep one time sample every this many steps.
+    blowup_amplitude
+        |q| or tip excursion above this means blow-up (default 5).
+    backend
+        ``"numba"`` (compiled kernel, default) or ``"scipy"`` (plain
+        NumPy right-hand side with ``solve_ivp``; cross-check and baseline).
+    rtol
+        Relative tolerance of the ``"scipy"`` backend (DOP853).
+
+    Examples
+    --------
+    >>> SolverOptions(dt=0.005).dt
+    0.005
+    """
+
+    dt: float | None = None
+    t_max: float = 1500.0
+    t_min: float = 40.0
+    saturation_tol: float = 1e-5
+    saturation_cycles: int = 4
+    stationary_tol: float = 2e-3
+    stationary_window: int = 30
+    average_cycles: int = 4
+    perturbation: float = 1e-3
+    record_stride: int = 1
+    blowup_amplitude: float = 5.0
+    backend: Literal["numba", "scipy"] = "numba"
+    rtol: float = 1e-9
+
+    def __post_init__(self) -> None:
+        if self.dt is not None:
+            check_range(
+                "dt",
+                self.dt,
+                low=0.0,
+                high=0.2,
+                low_open=True,
+                hint="dt=None picks an accurate step automatically.",
+            )
+        check_range("t_max", self.t_max, low=0.0, high=1e7, low_open=True)
+        check_range("t_min", self.t_min, low=0.0, high=float(self.t_max))
+        check_range(
+            "saturation_tol", self.saturation_tol, low=0.0, high=1.0, low_open=True
+        )
+        check_int("saturation_cycles", self.saturation_cycles, 1, 1000)
+        check_int("average_cycles", self.average_cycles, 1, 1000)
+        check_range(
+            "stationary_tol", self.stationary_tol, low=0.0, high=1.0, low_open=True
+        )
+        check_int("stationary_window", self.stationary_window, 0, 10000)
+        check_range("perturbation", self.perturbation, low=0.0, high=1.0, low_open=True)
+        check_int("record_stride", self.record_stride, 1, 10**6)
+        check_range("blowup_amplitude", self.blowup_amplitude, low=0.0, low_open=True)
+        check_choice("backend", self.backend, ("numba", "scipy"))
+        check_range("rtol", self.rtol, low=1e-14, high=1e-2)

@@ -1,0 +1,430 @@
+"""Execution backends of a sweep, the point runner, and the progress bar.
+
+A task is one limit-cycle point, :func:`run_point`, a pure function of its
+parameters and initial state. The driver (:mod:`piezoflag.sweep`) submits the
+first pending point of every chain and, when a point finishes, stores it and
+submits the next point of the same chain with the finished point's final
+state as initial state. So what each point computes is fixed by the sweep
+description alone, and results are the same bit for bit for every backend and
+worker count.
+
+Backends
+    * ``serial``: in this process (``workers=1``);
+    * ``processes``: :class:`concurrent.futures.ProcessPoolExecutor`, default
+      ``os.cpu_count()`` workers, no setup. A worker that dies breaks the
+      pool; the pool is restarted and the lost points are resubmitted;
+    * ``dask``: an existing ``distributed`` scheduler (``tcp://HOST:PORT``) or
+      a :class:`distributed.LocalCluster` of N single-threaded workers. Dask
+      reschedules the points of a worker that dies.
+"""
+
+from __future__ import annotations
+
+import abc
+import concurrent.futures as cf
+import math
+import multiprocessing
+import os
+import sys
+import time
+import uuid
+import warnings
+from collections.abc import Callable, Iterable
+from types import TracebackType
+from typing import Any
+
+import numpy as np
+
+from piezoflag.analysis.limit_cycle import limit_cycle
+from piezoflag.circuits.electrode import ElectrodePair
+from piezoflag.params.flag import FlagParams
+from piezoflag.params.options import SolverOptions
+from piezoflag.sweeps.store import FAILED_STATUSES, FLOAT_VARS, PAIR_VARS
+
+__all__ = ["Backend", "Progress", "make_backend", "run_point"]
+
+
+def run_point(
+    flag: FlagParams,
+    pairs: tuple[ElectrodePair, ...],
+    options: SolverOptions,
+    x0: np.ndarray | None,
+) -> dict[str, Any]:
+    """Compute one limit-cycle point and return its record (picklable).
+
+    Parameters
+    ----------
+    flag, pairs, options
+        Parameters of the point.
+    x0
+        Initial state (continuation) or ``None`` (small perturbation).
+
+    Returns
+    -------
+    dict
+        Every metric of :class:`~piezoflag.limit_cycle.LimitCycle` stored by
+        a sweep, ``status`` (a :class:`~piezoflag.integrate.Status` name, or
+        ``"ERROR"`` with ``message`` if the run raised), ``x_end`` and
+        ``compute_time``.
+
+    Examples
+    --------
+    >>> from piezoflag.params import StandardCircuit
+    >>> r = run_point(FlagParams(u_star=14.5, m_star=0.67, h_star=0.3, n_modes=4),
+    ...     (ElectrodePair(circuit=StandardCircuit(alpha=0.065, beta=0.9)),),
+    ...     SolverOptions(dt=0.02, t_max=300.0, saturation_tol=1e-4), None)
+    >>> r["status"], r["saturated"]
+    ('SATURATED', True)
+    """
+    t0 = time.perf_counter()
+    try:
+        lc = limit_cycle(flag, pairs, options, x0)
+    except Exception as exc:  # recorded as a failed point; the sweep carries on
+        return error_record(
+            len(pairs), f"{type(exc).__name__}: {exc}", time.perf_counter() - t0
+        )
+    rec: dict[str, Any] = {
+        "amplitude": lc.amplitude,
+        "frequency": lc.frequency,
+        "omega": lc.omega,
+        "power": lc.power,
+        "efficiency": lc.efficiency,
+        "switch_loss": lc.switch_loss,
+        "power_fluid": lc.power_fluid,
+        "power_drag": lc.power_drag,
+        "balance_residual": lc.balance_residual,
+        "tip_slope_max": lc.tip_slope_max,
+        "tip_angle_max": lc.tip_angle_max,
+        "t_end": lc.t_end,
+        "n_cycles": lc.n_cycles,
+        "power_per_pair": lc.power_per_pair,
+        "switch_loss_per_pair": lc.switch_loss_per_pair,
+        "switches_per_period": lc.switches_per_period,
+        "inversion": lc.inversion,
+        "saturated": lc.saturated,
+        "valid": lc.valid,
+        "blew_up": lc.blew_up,
+        "fluttering": lc.fluttering,
+        "status": lc.status.name,
+        "message": lc.message,
+        "x_end": np.asarray(lc.solution.x_end, dtype=np.float64).copy(),
+    }
+    rec["compute_time"] = time.perf_counter() - t0
+    return rec
+
+
+def error_record(
+    n_pairs: int, message: str, compute_time: float = math.nan
+) -> dict[str, Any]:
+    """Record of a point whose computation raised."""
+    nan = math.nan
+    rec: dict[str, Any] = dict.fromkeys(FLOAT_VARS, nan)
+    rec.update({v: (nan,) * n_pairs for v in PAIR_VARS})
+    rec.update(
+        n_cycles=-1,
+        saturated=False,
+        valid=False,
+        blew_up=False,
+        fluttering=False,
+        status="ERROR",
+        message=message,
+        x_end=None,
+        compute_time=compute_time,
+    )
+    return rec
+
+
+def is_failed(record: dict[str, Any]) -> bool:
+    """Blow-up, no saturation or an error (a decayed flag is a result)."""
+    return record["status"] in FAILED_STATUSES
+
+
+# ---------------------------------------------------------------------------
+# Backends
+# ---------------------------------------------------------------------------
+
+
+class Backend(abc.ABC):
+    """Common interface: submit tasks, wait for the first to finish."""
+
+    name = "base"
+    n_workers = 1
+
+    @abc.abstractmethod
+    def submit(self, fn: Callable[..., Any], args: tuple[Any, ...], key: str) -> Any:
+        """Start ``fn(*args)``; return a handle."""
+
+    @abc.abstractmethod
+    def wait_first(self, pending: Iterable[Any]) -> list[Any]:
+        """Block until at least one handle finished; return the finished ones."""
+
+    def result(self, handle: Any) -> Any:
+        """The task's return value (re-raises its exception)."""
+        return handle.result()
+
+    def recoverable(self, exc: BaseException) -> bool:
+        """Whether ``exc`` means "resubmit" (the backend itself broke)."""
+        return False
+
+    def restart(self) -> None:  # noqa: B027 - optional hook, no-op by default
+        """Rebuild the backend after a recoverable failure."""
+
+    def close(self) -> None:  # noqa: B027 - optional hook, no-op by default
+        """Release workers."""
+
+    def __enter__(self) -> Backend:
+        return self
+
+    def __exit__(
+        self, et: type | None, ev: BaseException | None, tb: TracebackType | None
+    ) -> None:
+        self.close()
+
+
+class _Lazy:
+    def __init__(self, fn: Callable[..., Any], args: tuple[Any, ...]) -> None:
+        self.fn, self.args = fn, args
+        self.value: Any = None
+
+    def result(self) -> Any:
+        return self.value
+
+
+class SerialBackend(Backend):
+    """Compute in this process, one task at a time, in submission order."""
+
+    name = "serial"
+
+    def submit(self, fn: Callable[..., Any], args: tuple[Any, ...], key: str) -> Any:
+        """Queue ``fn(*args)``."""
+        return _Lazy(fn, args)
+
+    def wait_first(self, pending: Iterable[Any]) -> list[Any]:
+        """Run the oldest queued task."""
+        h = next(iter(pending))
+        h.value = h.fn(*h.args)
+        return [h]
+
+
+class ProcessBackend(Backend):
+    """A local process pool (no setup; default every core)."""
+
+    name = "processes"
+
+    def __init__(self, n_workers: int) -> None:
+        self.n_workers = n_workers
+        self._start()
+
+    def _start(self) -> None:
+        # Linux: fork. It needs no ``if __name__ == "__main__"`` guard in user
+        # scripts and no re-import or numba-cache reload per worker. The
+        # usual fork hazard (a lock held by another thread, e.g. zarr's I/O
+        # loop or the progress bar) cannot bite: a worker only runs the
+        # numerical kernel and pickles its result. Elsewhere: spawn.
+        method = "fork" if sys.platform.startswith("linux") else "spawn"
+        ctx = multiprocessing.get_context(method)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", DeprecationWarning)
+            self.pool = cf.ProcessPoolExecutor(
+                max_workers=self.n_workers, mp_context=ctx
+            )
+            # a fork pool starts all its workers at the first submit: now
+            self.pool.submit(int, 0).result()
+
+    def submit(self, fn: Callable[..., Any], args: tuple[Any, ...], key: str) -> Any:
+        """Submit to the pool."""
+        return self.pool.submit(fn, *args)
+
+    def wait_first(self, pending: Iterable[Any]) -> list[Any]:
+        """``concurrent.futures.wait(FIRST_COMPLETED)``."""
+        done, _ = cf.wait(list(pending), return_when=cf.FIRST_COMPLETED)
+        return list(done)
+
+    def recoverable(self, exc: BaseException) -> bool:
+        """A worker died: the pool is broken, its tasks can be rerun."""
+        return isinstance(exc, cf.process.BrokenProcessPool)
+
+    def restart(self) -> None:
+        """Replace the broken pool."""
+        self.pool.shutdown(wait=False, cancel_futures=True)
+        self._start()
+
+    def close(self) -> None:
+        """Shut the pool down."""
+        self.pool.shutdown(wait=True, cancel_futures=True)
+
+
+class DaskBackend(Backend):
+    """A Dask distributed client (existing scheduler or a LocalCluster)."""
+
+    name = "dask"
+
+    def __init__(
+        self, scheduler: str | None = None, n_local: int | None = None
+    ) -> None:
+        import logging
+
+        from distributed import Client, LocalCluster
+
+        self.cluster = None
+        if scheduler is not None:
+            self.client = Client(scheduler, timeout="30s")
+        else:
+            self.cluster = LocalCluster(
+                n_workers=n_local,
+                threads_per_worker=1,
+                processes=True,
+                dashboard_address=None,
+                silence_logs=logging.ERROR,
+            )
+            self.client = Client(self.cluster)
+        self.n_workers = max(1, len(self.client.scheduler_info().get("workers", {})))
+        self._token = uuid.uuid4().hex[:8]
+
+    def submit(self, fn: Callable[..., Any], args: tuple[Any, ...], key: str) -> Any:
+        """``client.submit`` with a unique key (points are not cached by Dask)."""
+        return self.client.submit(
+            fn, *args, key=f"piezoflag-{self._token}-{key}", pure=False, retries=2
+        )
+
+    def wait_first(self, pending: Iterable[Any]) -> list[Any]:
+        """``distributed.wait(FIRST_COMPLETED)``."""
+        from distributed import wait
+
+        return list(wait(list(pending), return_when="FIRST_COMPLETED").done)
+
+    def close(self) -> None:
+        """Close the client (and the LocalCluster we started)."""
+        self.client.close()
+        if self.cluster is not None:
+            self.cluster.close()
+
+
+def make_backend(
+    *,
+    scheduler: str | None = None,
+    dask_local: int | None = None,
+    workers: int | None = None,
+    n_tasks: int | None = None,
+) -> Backend:
+    """Choose the backend from the user's options.
+
+    Parameters
+    ----------
+    scheduler
+        Address ``tcp://HOST:PORT`` of a running Dask scheduler.
+    dask_local
+        Start a Dask LocalCluster with this many workers.
+    workers
+        Local process-pool size (default ``os.cpu_count()``); 1 runs in this
+        process.
+    n_tasks
+        Upper bound on useful parallelism (number of chains); the local pool
+        is never larger.
+
+    Returns
+    -------
+    Backend
+
+    Examples
+    --------
+    >>> make_backend(workers=1).name
+    'serial'
+    """
+    given = [x is not None for x in (scheduler, dask_local, workers)]
+    if sum(given) > 1:
+        raise ValueError(
+            "give at most one of scheduler, dask_local and workers (got "
+            f"scheduler={scheduler!r}, dask_local={dask_local!r}, workers={workers!r})."
+        )
+    if scheduler is not None:
+        if not isinstance(scheduler, str) or "://" not in scheduler:
+            raise ValueError(
+                f"scheduler must be an address like tcp://127.0.0.1:8786 (got "
+                f"scheduler={scheduler!r})."
+            )
+        return DaskBackend(scheduler=scheduler)
+    for name, v in (("dask_local", dask_local), ("workers", workers)):
+        if v is not None and (isinstance(v, bool) or not isinstance(v, int) or v < 1):
+            raise ValueError(f"{name} must be an integer >= 1 (got {name}={v!r}).")
+    if dask_local is not None:
+        return DaskBackend(n_local=dask_local)
+    n = workers if workers is not None else (os.cpu_count() or 1)
+    if n_tasks is not None:
+        n = max(1, min(n, n_tasks))
+    return SerialBackend() if n == 1 else ProcessBackend(n)
+
+
+# ---------------------------------------------------------------------------
+# Progress
+# ---------------------------------------------------------------------------
+
+
+class Progress:
+    """Progress bar with ETA, points done and failed (rich; stderr).
+
+    Parameters
+    ----------
+    total
+        Number of points of the sweep.
+    done, failed
+        Points already finished (resume) and how many of them failed.
+    enabled
+        ``False`` (``--quiet``) shows nothing.
+    label
+        Text before the bar.
+    """
+
+    def __init__(
+        self,
+        total: int,
+        *,
+        done: int = 0,
+        failed: int = 0,
+        enabled: bool = True,
+        label: str = "sweep",
+    ) -> None:
+        self.failed = failed
+        self.enabled = enabled
+        self._bar: Any = None
+        if enabled:
+            from rich.console import Console
+            from rich.progress import (
+                BarColumn,
+                MofNCompleteColumn,
+                TextColumn,
+                TimeElapsedColumn,
+                TimeRemainingColumn,
+            )
+            from rich.progress import Progress as RichProgress
+
+            self._bar = RichProgress(
+                TextColumn("[bold]{task.description}"),
+                BarColumn(),
+                MofNCompleteColumn(),
+                TextColumn("points, [red]{task.fields[failed]} failed"),
+                TimeElapsedColumn(),
+                TextColumn("ETA"),
+                TimeRemainingColumn(),
+                console=Console(file=sys.stderr),
+            )
+            self._task = self._bar.add_task(
+                label, total=total, completed=done, failed=failed
+            )
+
+    def __enter__(self) -> Progress:
+        if self._bar is not None:
+            self._bar.start()
+        return self
+
+    def __exit__(
+        self, et: type | None, ev: BaseException | None, tb: TracebackType | None
+    ) -> None:
+        if self._bar is not None:
+            self._bar.stop()
+
+    def advance(self, failed: bool) -> None:
+        """One more point finished."""
+        self.failed += int(failed)
+        if self._bar is not None:
+            self._bar.update(self._task, advance=1, failed=self.failed)

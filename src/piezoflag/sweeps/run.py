@@ -1,0 +1,713 @@
+"""Parameter sweeps and optimum search on top of :func:`limit_cycle`.
+
+:func:`sweep` runs a grid of limit-cycle points, described by a case file's
+``[sweep]`` table or by keyword axes (:mod:`piezoflag.sweep_axes`), on every
+local core, on a Dask cluster, or in this process, and returns an
+:class:`xarray.Dataset`:
+
+* dims: the swept parameters (zipped parameters share one dim) and ``pair``
+  for the per-pair metrics;
+* data variables: every metric of :class:`~piezoflag.limit_cycle.LimitCycle`
+  (amplitude, frequency, omega, power, efficiency, switch_loss, power_fluid,
+  power_drag, balance_residual, tip_slope_max, tip_angle_max, t_end,
+  n_cycles, power_per_pair, switch_loss_per_pair, switches_per_period,
+  inversion), the flags saturated/valid/blew_up/fluttering, ``status`` (a
+  :class:`~piezoflag.integrate.Status` name, ``"ERROR"`` or
+  ``"NOT_COMPUTED"``) and the bookkeeping variables done, compute_count, run
+  and compute_time;
+* attrs: the fixed parameters, solver options, sweep description and model
+  conventions (JSON strings) and the package version.
+
+With ``store=PATH`` every finished point is written to a Zarr store as it
+finishes (:mod:`piezoflag.sweep_store`); running the same sweep again
+computes only the missing points. :func:`optimize` maximises the efficiency
+over one parameter with a coarse seed sweep and a bounded scalar search.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import os
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import xarray as xr
+
+from piezoflag._version import __version__
+from piezoflag.analysis.limit_cycle import CONVENTIONS, params_dict
+from piezoflag.case.toml import Case, load_case
+from piezoflag.circuits.electrode import ElectrodePair
+from piezoflag.params.flag import FlagParams
+from piezoflag.params.options import SolverOptions
+from piezoflag.sweeps.executors import (
+    Progress,
+    error_record,
+    is_failed,
+    make_backend,
+    run_point,
+)
+from piezoflag.sweeps.spec import SweepSpec, apply_point, parse_sweep, validate_points
+from piezoflag.sweeps.store import (
+    FAILED_STATUSES,
+    STATUS_NAMES,
+    STORE_FORMAT,
+    SweepStore,
+    open_store,
+)
+
+__all__ = ["OptimumResult", "open_store", "optimize", "sweep"]
+
+CaseLike = Case | str | os.PathLike[str] | tuple[Any, ...]
+_MAX_POOL_RESTARTS = 3
+
+
+# ---------------------------------------------------------------------------
+# Inputs
+# ---------------------------------------------------------------------------
+
+
+def _base(
+    case: CaseLike, solver: SolverOptions | None
+) -> tuple[FlagParams, tuple[ElectrodePair, ...], SolverOptions, dict[str, Any], str]:
+    if isinstance(case, str | os.PathLike):
+        case = load_case(case)
+    if isinstance(case, Case):
+        return (
+            case.flag,
+            tuple(case.pairs),
+            solver or case.solver,
+            dict(case.sweep),
+            f"{case.source} [sweep]",
+        )
+    if isinstance(case, tuple) and len(case) in (2, 3):
+        flag, pairs = case[0], tuple(case[1])
+        opts = solver or (case[2] if len(case) == 3 else SolverOptions())
+        if not isinstance(flag, FlagParams) or not all(
+            isinstance(p, ElectrodePair) for p in pairs
+        ):
+            raise TypeError(
+                "case must be a Case, a case-file path, or (flag, pairs[, solver]) "
+                f"with a FlagParams and ElectrodePair objects (got {case!r})."
+            )
+        if not isinstance(opts, SolverOptions):
+            raise TypeError(f"solver must be a SolverOptions (got {opts!r}).")
+        return flag, pairs, opts, {}, "sweep()"
+    raise TypeError(
+        "case must be a Case, a case-file path, or a tuple (flag, pairs[, solver]) "
+        f"(got {type(case).__name__})."
+    )
+
+
+def _fingerprint(
+    flag: FlagParams,
+    pairs: tuple[ElectrodePair, ...],
+    solver: SolverOptions,
+    spec: SweepSpec,
+) -> dict[str, Any]:
+    """Everything that determines the results; swept entries are nulled."""
+    params = params_dict(flag, pairs)
+    sol = dataclasses.asdict(solver)
+    for a in spec.axes:
+        t = a.target
+        if t[0] == "flag":
+            params[t[1]] = None
+            if t[1] == "n_modes" and flag.n_quad is None:
+                params["n_quad"] = None
+        elif t[0] == "solver":
+            sol[t[1]] = None
+        else:
+            for k in range(len(pairs)) if t[1] is None else (t[1],):
+                d = params["pairs"][k]
+                d[t[2]] = None
+                if t[2] in ("s_minus", "s_plus"):
+                    d["segments"] = None
+                if t[2] == "q_i":
+                    d["inversion"] = None
+                if t[2] == "circuit":
+                    for key in list(d):
+                        if key not in ("s_minus", "s_plus", "segments"):
+                            d[key] = None
+    return {
+        "format": STORE_FORMAT,
+        "version": __version__,
+        "parameters": params,
+        "solver": sol,
+        "sweep": spec.to_dict(),
+        "conventions": dict(CONVENTIONS),
+        "n_pairs": len(pairs),
+    }
+
+
+def _n_state(flag: FlagParams, n_pairs: int, spec: SweepSpec) -> int:
+    n = flag.n_modes
+    for a in spec.axes:
+        if a.target == ("flag", "n_modes"):
+            n = max(n, *(int(v) for v in a.values))
+    return 2 * n + 4 * n_pairs + 2
+
+
+def _next_x0(spec: SweepSpec, rec: Mapping[str, Any]) -> np.ndarray | None:
+    """Continuation rule, the same for live and stored predecessors."""
+    x = rec.get("x_end")
+    if (
+        not spec.uses_continuation
+        or x is None
+        or not rec["fluttering"]
+        or rec["blew_up"]
+        or not np.all(np.isfinite(x))
+    ):
+        return None
+    return np.asarray(x, dtype=np.float64)
+
+
+# ---------------------------------------------------------------------------
+# Driver
+# ---------------------------------------------------------------------------
+
+
+def _run(
+    flag: FlagParams,
+    pairs: tuple[ElectrodePair, ...],
+    solver: SolverOptions,
+    spec: SweepSpec,
+    *,
+    store: str | os.PathLike[str] | None,
+    overwrite: bool,
+    scheduler: str | None,
+    dask_local: int | None,
+    workers: int | None,
+    progress: bool,
+    where: str,
+    label: str = "sweep",
+) -> SweepStore:
+    validate_points(flag, pairs, solver, spec, where)
+    st = SweepStore(
+        store,
+        spec=spec,
+        fingerprint=_fingerprint(flag, pairs, solver, spec),
+        n_pairs=len(pairs),
+        n_state=_n_state(flag, len(pairs), spec),
+        overwrite=overwrite,
+    )
+    try:
+        _drive(
+            st,
+            flag,
+            pairs,
+            solver,
+            spec,
+            scheduler=scheduler,
+            dask_local=dask_local,
+            workers=workers,
+            progress=progress,
+            label=label,
+        )
+    finally:
+        st.release()
+    return st
+
+
+def _drive(
+    st: SweepStore,
+    flag: FlagParams,
+    pairs: tuple[ElectrodePair, ...],
+    solver: SolverOptions,
+    spec: SweepSpec,
+    *,
+    scheduler: str | None,
+    dask_local: int | None,
+    workers: int | None,
+    progress: bool,
+    label: str,
+) -> None:
+    """Compute the missing points of ``st``, chain by chain (see :func:`_run`)."""
+    todo = []
+    for chain in spec.chains():
+        rest = [k for k, idx in enumerate(chain) if not st.done[idx]]
+        if rest:
+            todo.append((chain, rest))
+    n_done = int(st.done.sum())
+    failed_codes = [STATUS_NAMES.index(n) for n in FAILED_STATUSES]
+    n_failed = int(np.isin(st.mem["status"][st.done], failed_codes).sum())
+    if not todo:
+        return
+    run_id = st.begin_run()
+    backend = make_backend(
+        scheduler=scheduler, dask_local=dask_local, workers=workers, n_tasks=len(todo)
+    )
+    pending: dict[Any, tuple[int, int, tuple[Any, ...]]] = {}
+    shape = spec.shape
+
+    def submit(c: int, pos: int, x0: np.ndarray | None) -> None:
+        chain = todo[c][0]
+        idx = chain[pos]
+        f, p, s = apply_point(flag, pairs, solver, spec, spec.point(idx))
+        args = (f, p, s, x0)
+        key = str(int(np.ravel_multi_index(idx, shape)))
+        pending[backend.submit(run_point, args, key)] = (c, pos, args)
+
+    restarts = 0
+
+    def recover(lost: list[tuple[int, int, tuple[Any, ...]]]) -> None:
+        # the local pool lost a worker: rebuild it, resubmit every lost point
+        nonlocal restarts
+        restarts += 1
+        lost = lost + list(pending.values())
+        pending.clear()
+        backend.restart()
+        for c2, pos2, args2 in sorted(lost, key=lambda t: t[:2]):
+            submit(c2, pos2, args2[3])
+
+    with (
+        backend,
+        Progress(
+            spec.n_points, done=n_done, failed=n_failed, enabled=progress, label=label
+        ) as bar,
+    ):
+        for c, (chain, rest) in enumerate(todo):
+            k = rest[0]
+            x0 = _next_x0(spec, st.record(chain[k - 1])) if k > 0 else None
+            submit(c, k, x0)
+        while pending:
+            finished = backend.wait_first(pending)
+            for h in sorted(finished, key=lambda h: pending[h][:2]):
+                c, pos, args = pending.pop(h)
+                chain = todo[c][0]
+                try:
+                    rec = backend.result(h)
+                except Exception as exc:
+                    if backend.recoverable(exc) and restarts < _MAX_POOL_RESTARTS:
+                        recover([(c, pos, args)])
+                        break
+                    rec = error_record(len(pairs), f"{type(exc).__name__}: {exc}")
+                st.write_point(chain[pos], rec, run_id)
+                bar.advance(is_failed(rec))
+                if pos + 1 < len(chain):
+                    x0 = _next_x0(spec, rec)
+                    try:
+                        submit(c, pos + 1, x0)
+                    except Exception as exc:
+                        if (
+                            not backend.recoverable(exc)
+                            or restarts >= _MAX_POOL_RESTARTS
+                        ):
+                            raise
+                        recover([(c, pos + 1, (*args[:3], x0))])
+                        break
+    st.consolidate()
+
+
+def sweep(
+    case: CaseLike,
+    *,
+    store: str | os.PathLike[str] | None = None,
+    scheduler: str | None = None,
+    dask_local: int | None = None,
+    workers: int | None = None,
+    progress: bool = True,
+    overwrite: bool = False,
+    solver: SolverOptions | None = None,
+    **axes: Any,
+) -> xr.Dataset:
+    """Run a parameter sweep of limit cycles.
+
+    Parameters
+    ----------
+    case
+        A :class:`~piezoflag.case.Case`, the path of a TOML case file, or a
+        tuple ``(flag, pairs)`` / ``(flag, pairs, solver)``. The case's
+        ``[sweep]`` table gives the axes.
+    store
+        Zarr directory written point by point; an existing compatible store
+        is resumed (only missing points are computed).
+    scheduler
+        Address of a Dask scheduler, ``tcp://HOST:PORT``.
+    dask_local
+        Start a Dask LocalCluster with this many workers.
+    workers
+        Local process-pool size; default every core; 1 computes in this
+        process. Give at most one of scheduler, dask_local and workers.
+    progress
+        Show a progress bar (stderr) with ETA, points done and failed.
+    overwrite
+        Replace an existing store made with other settings.
+    solver
+        Solver options (default: the case's).
+    **axes
+        Sweep axes, added to (and overriding) the case's ``[sweep]`` table:
+        ``beta=[...]``, ``beta={"logspace": [0.1, 10, 25]}``,
+        ``zip=[("beta", "alpha")]``, ``chain_length=8``,
+        ``continuation=True``; dotted names by ``**{"pairs.1.beta": [...]}``.
+
+    Returns
+    -------
+    xarray.Dataset
+        Described in the module docstring.
+
+    Raises
+    ------
+    ValueError, TypeError
+        Malformed sweep, out-of-range values, incompatible store.
+
+    Examples
+    --------
+    >>> from piezoflag.params import StandardCircuit
+    >>> flag = FlagParams(u_star=14.5, m_star=0.67, h_star=0.3, n_modes=4)
+    >>> pairs = (ElectrodePair(circuit=StandardCircuit(alpha=0.065, beta=1.0)),)
+    >>> opts = SolverOptions(dt=0.02, t_max=300.0, saturation_tol=1e-4)
+    >>> ds = sweep((flag, pairs, opts), beta=[0.5, 1.0, 2.0], workers=1,
+    ...            progress=False)
+    >>> ds.efficiency.dims, bool(ds.saturated.all())
+    (('beta',), True)
+    """
+    flag, pairs, opts, table, where = _base(case, solver)
+    table.update(axes)
+    spec = parse_sweep(table, n_pairs=len(pairs), where=where)
+    st = _run(
+        flag,
+        pairs,
+        opts,
+        spec,
+        store=store,
+        overwrite=overwrite,
+        scheduler=scheduler,
+        dask_local=dask_local,
+        workers=workers,
+        progress=progress,
+        where=where,
+    )
+    return st.dataset()
+
+
+# ---------------------------------------------------------------------------
+# Optimum search
+# ---------------------------------------------------------------------------
+
+_NON_CONTINUOUS = (
+    "n_modes",
+    "n_quad",
+    "substeps",
+    "circuit",
+    "trigger",
+    "coupling",
+    "nonlinear",
+    "record_stride",
+    "saturation_cycles",
+    "average_cycles",
+    "backend",
+)
+
+
+@dataclass(frozen=True, kw_only=True, slots=True)
+class OptimumResult:
+    """Maximum efficiency over one parameter.
+
+    Attributes
+    ----------
+    parameter : str
+        The optimised parameter (canonical sweep name).
+    x_opt : float
+        Its optimal value.
+    eta_max : float
+        Efficiency η at ``x_opt``.
+    metrics : dict
+        Every stored limit-cycle metric at the optimum (amplitude, frequency,
+        omega, power, ..., saturated, valid, status).
+    n_evaluations : int
+        Limit cycles of the refinement (the seed sweep excluded).
+    n_seed : int
+        Points of the coarse seed sweep.
+    bounds : tuple of float
+        Search interval.
+    scale : str
+        ``"log"`` or ``"linear"``: the variable of the scalar search.
+    history : tuple of (float, float)
+        ``(x, eta)`` of every refinement evaluation, in order.
+    cached : bool
+        The result was read from the store, not recomputed.
+    seed : xarray.Dataset
+        The seed sweep.
+    """
+
+    parameter: str
+    x_opt: float
+    eta_max: float
+    metrics: dict[str, Any]
+    n_evaluations: int
+    n_seed: int
+    bounds: tuple[float, float]
+    scale: str
+    history: tuple[tuple[float, float], ...]
+    cached: bool = False
+    seed: xr.Dataset | None = field(default=None, repr=False, compare=False)
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready summary."""
+        return {
+            "parameter": self.parameter,
+            "x_opt": self.x_opt,
+            "eta_max": self.eta_max,
+            "metrics": self.metrics,
+            "n_evaluations": self.n_evaluations,
+            "n_seed": self.n_seed,
+            "bounds": list(self.bounds),
+            "scale": self.scale,
+            "history": [list(h) for h in self.history],
+            "version": __version__,
+        }
+
+
+def _metrics(rec: Mapping[str, Any]) -> dict[str, Any]:
+    out = {}
+    for k, v in rec.items():
+        if k in ("x_end", "compute_time"):
+            continue
+        if isinstance(v, tuple | list):
+            v = [float(x) for x in v]
+        elif isinstance(v, np.generic):
+            v = v.item()
+        out[k] = v
+    return out
+
+
+def _objective_value(rec: Mapping[str, Any]) -> float:
+    eta = rec["efficiency"]
+    if is_failed(rec) or not rec["fluttering"] or eta is None or not math.isfinite(eta):
+        return 1.0  # worse than any efficiency (eta <= 1)
+    return -float(eta)
+
+
+def optimize(
+    case: CaseLike,
+    over: str = "beta",
+    bounds: tuple[float, float] | None = None,
+    *,
+    n_seed: int = 9,
+    scale: str = "auto",
+    xtol: float = 1e-3,
+    store: str | os.PathLike[str] | None = None,
+    overwrite: bool = False,
+    scheduler: str | None = None,
+    dask_local: int | None = None,
+    workers: int | None = None,
+    progress: bool = True,
+    solver: SolverOptions | None = None,
+) -> OptimumResult:
+    """Maximise the efficiency η over one parameter.
+
+    A coarse seed sweep of ``n_seed`` points over ``bounds`` (run like
+    :func:`sweep`, in parallel, stored in ``store``) picks the best grid
+    point; then a bounded scalar search (``scipy.optimize.minimize_scalar``,
+    method ``"bounded"``) between its two neighbours, on log x or on x,
+    refines it. Each refinement point starts from the final state of the
+    nearest point already computed (continuation). With ``store``, each
+    evaluation and the result are cached in the store's metadata; a rerun
+    returns the cached optimum, and an interrupted search resumes.
+
+    Parameters
+    ----------
+    case
+        As in :func:`sweep` (its ``[sweep]`` table is ignored).
+    over
+        Parameter name as in a ``[sweep]`` table (``beta``, ``alpha``,
+        ``q_i``, ``s_plus``, ``u_star``, ``pairs.1.beta``, ...).
+    bounds
+        Search interval; default (0.05, 50) for ``beta``, required otherwise.
+    n_seed
+        Points of the seed sweep (>= 3).
+    scale
+        ``"log"``, ``"linear"`` or ``"auto"`` (log when the bounds are
+        positive and span a factor 10 or more).
+    xtol
+        Absolute tolerance of the search variable (log x or x).
+    store, overwrite, scheduler, dask_local, workers, progress, solver
+        As in :func:`sweep`.
+
+    Returns
+    -------
+    OptimumResult
+
+    Examples
+    --------
+    >>> from piezoflag.params import StandardCircuit
+    >>> flag = FlagParams(u_star=14.5, m_star=0.67, h_star=0.3, n_modes=4)
+    >>> pairs = (ElectrodePair(circuit=StandardCircuit(alpha=0.065, beta=1.0)),)
+    >>> opts = SolverOptions(dt=0.02, t_max=300.0, saturation_tol=1e-4)
+    >>> r = optimize((flag, pairs, opts), "beta", (0.2, 5.0), n_seed=5,
+    ...              xtol=0.02, workers=1, progress=False)
+    >>> 0.2 < r.x_opt < 5.0, r.eta_max > 0
+    (True, True)
+    """
+    from scipy.optimize import minimize_scalar
+
+    flag, pairs, opts, _, where = _base(case, solver)
+    where = where.replace("[sweep]", "optimize")
+    probe = parse_sweep({over: [1.0]}, n_pairs=len(pairs), where=where)
+    axis = probe.axes[0]
+    if axis.target[-1] in _NON_CONTINUOUS:
+        raise ValueError(
+            f"{where}: over={over!r} is not a continuous parameter; optimise a real "
+            "one such as beta, alpha, q_i, gamma, s_plus or u_star."
+        )
+    if bounds is None:
+        if axis.target[-1] != "beta":
+            raise ValueError(
+                f"{where}: bounds are required for over={over!r} (e.g. --bounds 0.1 1)."
+            )
+        bounds = (0.05, 50.0)
+    if len(bounds) != 2 or not all(isinstance(b, int | float) for b in bounds):
+        raise TypeError(f"bounds must be two numbers (got bounds={bounds!r}).")
+    lo, hi = float(bounds[0]), float(bounds[1])
+    if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
+        raise ValueError(
+            f"bounds must satisfy lo < hi, finite (got bounds={bounds!r})."
+        )
+    if isinstance(n_seed, bool) or not isinstance(n_seed, int) or n_seed < 3:
+        raise ValueError(f"n_seed must be an integer >= 3 (got n_seed={n_seed!r}).")
+    if scale == "auto":
+        scale = "log" if lo > 0 and hi / lo >= 10 else "linear"
+    if scale not in ("log", "linear"):
+        raise ValueError(f"scale must be 'log', 'linear' or 'auto' (got {scale!r}).")
+    if scale == "log" and lo <= 0:
+        raise ValueError(f"scale='log' needs positive bounds (got bounds={bounds!r}).")
+    if not (isinstance(xtol, int | float) and xtol > 0):
+        raise ValueError(f"xtol must be > 0 (got xtol={xtol!r}).")
+
+    def fwd(x: float) -> float:
+        return math.log(x) if scale == "log" else x
+
+    def inv(u: float) -> float:
+        return math.exp(u) if scale == "log" else u
+
+    grid = (
+        np.geomspace(lo, hi, n_seed) if scale == "log" else np.linspace(lo, hi, n_seed)
+    )
+    grid_vals = [float(g) for g in grid]
+    spec = parse_sweep(
+        {over: grid_vals, "chain_length": 3}, n_pairs=len(pairs), where=where
+    )
+    st = _run(
+        flag,
+        pairs,
+        opts,
+        spec,
+        store=store,
+        overwrite=overwrite,
+        scheduler=scheduler,
+        dask_local=dask_local,
+        workers=workers,
+        progress=progress,
+        where=where,
+        label=f"seed {axis.name}",
+    )
+    key = {
+        "over": axis.name,
+        "bounds": [lo, hi],
+        "scale": scale,
+        "n_seed": n_seed,
+        "xtol": float(xtol),
+    }
+    cached = st.get_meta("optimum")
+    if cached is not None and cached.get("key") == key:
+        r = cached["result"]
+        return OptimumResult(
+            parameter=r["parameter"],
+            x_opt=r["x_opt"],
+            eta_max=r["eta_max"],
+            metrics=r["metrics"],
+            n_evaluations=r["n_evaluations"],
+            n_seed=n_seed,
+            bounds=(lo, hi),
+            scale=scale,
+            history=tuple(tuple(h) for h in r["history"]),
+            cached=True,
+            seed=st.dataset(),
+        )
+    # evaluated points: u -> record (seed grid first, then refinement)
+    known: list[tuple[float, dict[str, Any]]] = []
+    for i, g in enumerate(grid_vals):
+        rec = dict(st.record((i,)))
+        rec["efficiency"] = float(st.mem["efficiency"][i])
+        rec["status"] = _status_name(int(st.mem["status"][i]))
+        known.append((fwd(g), rec))
+    seeds = [_objective_value(r) for _, r in known]
+    best = int(np.argmin(seeds))
+    if seeds[best] >= 1.0:
+        raise ValueError(
+            f"{where}: no seed point over {axis.name} in [{lo}, {hi}] gave a "
+            "fluttering, saturated cycle; widen or move the bounds."
+        )
+    saved = {} if cached is None or cached.get("key") != key else cached
+    evals: dict[str, dict[str, Any]] = dict(saved.get("evaluations", {}))
+    history: list[tuple[float, float]] = []
+    counter = [0]
+
+    def objective(u: float) -> float:
+        x = inv(float(u))
+        k = repr(x)
+        if k in evals:
+            rec = dict(evals[k])
+            rec["x_end"] = None if rec["x_end"] is None else np.asarray(rec["x_end"])
+        else:
+            near = min(known, key=lambda t: abs(t[0] - u))[1]
+            sp1 = parse_sweep({over: [x]}, n_pairs=len(pairs), where=where)
+            f, p, s = apply_point(flag, pairs, opts, sp1, {axis.name: x})
+            rec = run_point(f, p, s, _next_x0(spec, near))
+            stored = _metrics(rec)
+            stored["x_end"] = None if rec["x_end"] is None else rec["x_end"].tolist()
+            evals[k] = stored
+            st.set_meta("optimum", {"key": key, "evaluations": evals})
+        known.append((float(u), rec))
+        counter[0] += 1
+        history.append((x, float(rec["efficiency"])))
+        return _objective_value(rec)
+
+    a = grid_vals[max(best - 1, 0)]
+    b = grid_vals[min(best + 1, n_seed - 1)]
+    res = minimize_scalar(
+        objective,
+        bounds=(fwd(a), fwd(b)),
+        method="bounded",
+        options={"xatol": float(xtol)},
+    )
+    x_opt = inv(float(res.x))
+    rec = dict(evals[repr(x_opt)])
+    if -res.fun > -seeds[best]:
+        eta_max = float(-res.fun)
+    else:  # the seed point itself is the best
+        x_opt = grid_vals[best]
+        eta_max = -seeds[best]
+        rec = {k: v for k, v in st.dataset().isel({spec.dim_names[0]: best}).items()}
+        rec = {k: _scalar(v.values) for k, v in rec.items() if k not in ("done",)}
+    metrics = {k: v for k, v in rec.items() if k != "x_end"}
+    out = OptimumResult(
+        parameter=axis.name,
+        x_opt=x_opt,
+        eta_max=eta_max,
+        metrics=_metrics(metrics),
+        n_evaluations=counter[0],
+        n_seed=n_seed,
+        bounds=(lo, hi),
+        scale=scale,
+        history=tuple(history),
+        seed=st.dataset(),
+    )
+    st.set_meta("optimum", {"key": key, "evaluations": evals, "result": out.to_dict()})
+    return out
+
+
+def _status_name(code: int) -> str:
+    return STATUS_NAMES[code] if code >= 0 else "NOT_COMPUTED"
+
+
+def _scalar(v: np.ndarray) -> Any:
+    return v.item() if v.ndim == 0 else v.tolist()
+
+
+def default_store_path(case_path: str | os.PathLike[str]) -> Path:
+    """``<case stem>.zarr`` in the current directory (CLI default)."""
+    return Path.cwd() / f"{Path(case_path).stem}.zarr"

@@ -1,0 +1,60 @@
+"""Behaviour preserved across refactors (issue #9).
+
+``tests/data/golden_runs.json`` holds 20 runs recorded before the architecture
+refactor by ``tests/tools/record_golden.py`` (standard, SSHI and resolved
+SSHI; full and partial electrodes; N = 6 and 10; two pairs; signed segments;
+voltage trigger; detection delay; a decaying case; the SciPy backend). Every
+number must agree to 1e-12 relative: the refactor may reorder floating-point
+operations (the compiled kernel uses reassociation), nothing more.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import sys
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+HERE = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(HERE / "tools"))
+
+import record_golden  # noqa: E402
+
+GOLDEN = json.loads((HERE / "data" / "golden_runs.json").read_text())
+RTOL = 1e-12
+
+
+def _compare(path: str, got: Any, ref: Any, scale: float) -> list[str]:
+    if isinstance(ref, list):
+        if not isinstance(got, list) or len(got) != len(ref):
+            return [f"{path}: length {got!r} != {ref!r}"]
+        errs: list[str] = []
+        sc = max([abs(r) for r in ref if isinstance(r, float)] + [scale])
+        for k, (g, r) in enumerate(zip(got, ref, strict=True)):
+            errs += _compare(f"{path}[{k}]", g, r, sc)
+        return errs
+    if isinstance(ref, float):
+        if not isinstance(got, float):
+            return [f"{path}: {got!r} != {ref!r}"]
+        tol = RTOL * max(abs(ref), 1e-3 * scale)
+        if not (math.isclose(got, ref, rel_tol=0.0, abs_tol=tol)):
+            return [f"{path}: {got!r} != {ref!r} (rel {abs(got - ref) / abs(ref):.2e})"]
+        return []
+    return [] if got == ref else [f"{path}: {got!r} != {ref!r}"]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", sorted(GOLDEN))
+def test_golden_run(name: str) -> None:
+    """Each recorded run is reproduced to 1e-12 relative (issue #9)."""
+    flag, pairs, okw = record_golden.cases()[name]
+    got = record_golden.record_one(flag, pairs, okw)
+    ref = GOLDEN[name]
+    assert set(got) == set(ref)
+    errs: list[str] = []
+    for key in sorted(ref):
+        errs += _compare(key, got[key], ref[key], 1.0)
+    assert not errs, "\n".join(errs[:20])
