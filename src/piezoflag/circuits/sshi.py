@@ -16,7 +16,9 @@ from piezoflag.circuits.base import (
     check_alpha_beta,
     scalar_or_array,
 )
-from piezoflag.circuits.switching import Trigger, check_switch_options
+from piezoflag.circuits.hybrid import GUARD_TRIGGER, HybridCircuit, Transition
+from piezoflag.circuits.standard import StandardCircuit
+from piezoflag.circuits.switching import Trigger, check_switch_options, switch_law
 from piezoflag.errors import check_range
 
 __all__ = [
@@ -123,6 +125,37 @@ class SSHICircuit:
         if self.inversion is not None:
             return float(self.inversion)
         return inversion_from_q_i(self.q_i)
+
+    def hybrid(self, *, u_star: float, ell: float) -> HybridCircuit:
+        """The automaton: the standard load plus the jump v → −γ v at each
+        accepted trigger, which dissipates ½ ℓ (1 − γ²) v² (docs/model.md (5.3)).
+        """
+        base = StandardCircuit(alpha=self.alpha, beta=self.beta).hybrid(
+            u_star=u_star, ell=ell
+        )
+        gam = self.gamma_inv
+        jump_loss = np.zeros((2, 2))
+        jump_loss[0, 0] = 0.5 * ell * (1.0 - gam * gam)
+        inversion = Transition(
+            source=0,
+            target=0,
+            guard=GUARD_TRIGGER,
+            reset=np.array([[-gam, 0.0, 0.0], [0.0, 1.0, 0.0]]),
+            jump_loss=jump_loss,
+        )
+        return HybridCircuit(
+            kind=self.kind,
+            modes=("open",),
+            coupling=base.coupling,
+            ell=ell,
+            flow=base.flow,
+            harvest=base.harvest,
+            loss=base.loss,
+            max_step=base.max_step,
+            energy=base.energy,
+            transitions=(inversion,),
+            switch=switch_law(self),
+        )
 
 
 def p_sshi(x: ArrayLike, gamma: float) -> FloatOrArray:

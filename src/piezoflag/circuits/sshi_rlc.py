@@ -5,9 +5,17 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import numpy as np
+
 from piezoflag.circuits.base import check_alpha_beta
+from piezoflag.circuits.hybrid import (
+    GUARD_RETURN,
+    GUARD_TRIGGER,
+    HybridCircuit,
+    Transition,
+)
 from piezoflag.circuits.sshi import inversion_from_q_i
-from piezoflag.circuits.switching import Trigger, check_switch_options
+from piezoflag.circuits.switching import Trigger, check_switch_options, switch_law
 from piezoflag.errors import check_range
 from piezoflag.params.validate import check_int
 
@@ -75,3 +83,48 @@ class SSHIRLCCircuit:
     def gamma_inv(self) -> float:
         """Inversion coefficient of the isolated loop, exp(−π/(2Q_i))."""
         return inversion_from_q_i(self.q_i)
+
+    def hybrid(self, *, u_star: float, ell: float) -> HybridCircuit:
+        """The automaton (docs/model.md (5.5)): mode ``open`` is the standard
+        load; the trigger closes the switch (j = 0); while closed
+        dv/dt = −v/β − (α/(U*ℓ)) g − j and dj/dt = Γ² v − 2ζΓ j, dissipating
+        ℓ (2ζ/Γ) j²; the switch opens when j returns to zero. Closed steps are
+        limited to π/(Γ√(1 − ζ²))/``substeps``.
+        """
+        kc = self.alpha / u_star
+        gam, zeta = self.gamma, self.zeta
+        flow = np.zeros((2, 2, 4))
+        for m in (0, 1):
+            flow[m, 0, 0] = -1.0 / self.beta
+            flow[m, 0, 2] = -(kc / ell)
+        flow[1, 0, 1] = -1.0
+        flow[1, 1, 0] = gam * gam
+        flow[1, 1, 1] = -(2.0 * zeta * gam)
+        harvest = np.zeros((2, 4, 4))
+        harvest[:, 0, 0] = ell / self.beta
+        loss = np.zeros((2, 4, 4))
+        loss[1, 1, 1] = 2.0 * zeta * ell / gam
+        om_d = gam * math.sqrt(1.0 - zeta**2)
+        clear_j = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, 0.0]])
+        return HybridCircuit(
+            kind=self.kind,
+            modes=("open", "closed"),
+            coupling=kc,
+            ell=ell,
+            flow=flow,
+            harvest=harvest,
+            loss=loss,
+            max_step=np.array([np.inf, math.pi / om_d / self.substeps]),
+            energy=np.diag([ell, ell / (gam * gam)]),
+            transitions=(
+                Transition(source=0, target=1, guard=GUARD_TRIGGER, reset=clear_j),
+                Transition(
+                    source=1,
+                    target=0,
+                    guard=GUARD_RETURN,
+                    signal=np.array([0.0, 1.0, 0.0, 0.0]),
+                    reset=clear_j,
+                ),
+            ),
+            switch=switch_law(self),
+        )

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numpy as np
 from numpy.typing import ArrayLike
 
 from piezoflag.circuits.base import (
@@ -12,6 +13,7 @@ from piezoflag.circuits.base import (
     check_alpha_beta,
     scalar_or_array,
 )
+from piezoflag.circuits.hybrid import HybridCircuit
 
 __all__ = ["StandardCircuit", "p_standard"]
 
@@ -45,6 +47,29 @@ class StandardCircuit:
         check_alpha_beta(self.alpha, self.beta)
         object.__setattr__(self, "alpha", float(self.alpha))
         object.__setattr__(self, "beta", float(self.beta))
+
+    def hybrid(self, *, u_star: float, ell: float) -> HybridCircuit:
+        """This circuit's automaton on a pair of length ``ell`` (docs/model.md (5.1)).
+
+        One mode: dv/dt = −v/β − (α/(U* ℓ)) g; harvested power ℓ v²/β.
+        """
+        kc = self.alpha / u_star
+        flow = np.zeros((1, 2, 4))
+        flow[0, 0, 0] = -1.0 / self.beta
+        flow[0, 0, 2] = -(kc / ell)
+        harvest = np.zeros((1, 4, 4))
+        harvest[0, 0, 0] = ell / self.beta
+        return HybridCircuit(
+            kind=self.kind,
+            modes=("load",),
+            coupling=kc,
+            ell=ell,
+            flow=flow,
+            harvest=harvest,
+            loss=np.zeros((1, 4, 4)),
+            max_step=np.array([np.inf]),
+            energy=np.diag([ell, 0.0]),
+        )
 
 
 def p_standard(x: ArrayLike) -> FloatOrArray:

@@ -1,19 +1,58 @@
-"""The switching law shared by every switched circuit: trigger, alternation, lock-out,
-hysteresis and delay options."""
+"""The switching law shared by every switched circuit (docs/model.md §5.4).
+
+This module is the only place where the law is written. Every integrator (the
+compiled RK4 loop, the SciPy path and the prescribed-motion path) locates the
+extrema of the trigger signal its own way, then asks :func:`accept_extremum`
+whether the extremum counts and calls :func:`commit_extremum` when it does:
+
+* strict alternation: a maximum must follow a minimum and vice versa;
+* lock-out: an extremum closer than ``lockout`` to the last accepted one is
+  ignored;
+* amplitude hysteresis: once a swing is known, a new extremum must have moved
+  by at least ``hysteresis`` × the last peak-to-peak swing of the signal;
+* delay: the switch acts ``delay`` after the accepted extremum.
+
+The trigger source is ``"theta"`` (extrema of Δθ_p, i.e. zeros of
+g_p = dΔθ_p/dt) or ``"voltage"`` (extrema of v_p, zeros of dv_p/dt).
+
+The law's state of each pair is one row of floats (:func:`new_state`).
+"""
 
 from __future__ import annotations
 
+import math
 from typing import Any, Literal
 
+import numpy as np
+from numpy.typing import NDArray
+
+from piezoflag._jit import jit
+from piezoflag.circuits.hybrid import SwitchLaw
 from piezoflag.errors import check_range
 from piezoflag.params.validate import check_choice
 
-__all__ = ["Trigger", "check_switch_options"]
+__all__ = [
+    "SW_LEN",
+    "Trigger",
+    "accept_extremum",
+    "check_switch_options",
+    "commit_extremum",
+    "new_state",
+]
 
 Trigger = Literal["theta", "voltage"]
 
+# Columns of a pair's law state.
+SW_TYPE = 0  # +1 last accepted extremum was a maximum, −1 a minimum, 0 none yet
+SW_T = 1  # its time
+SW_VAL = 2  # the trigger value there (Δθ_p or v_p)
+SW_SWING = 3  # the last peak-to-peak swing (0 until one is known)
+SW_SCHED = 4  # time of a scheduled (delayed) switch, inf if none
+SW_LEN = 5
+
 
 def check_switch_options(c: Any) -> None:
+    """Validate ``trigger``, ``switch_delay``, ``lockout`` and ``hysteresis``."""
     check_choice("trigger", c.trigger, ("theta", "voltage"))
     check_range("switch_delay", c.switch_delay, low=0.0, high=1e3)
     check_range("lockout", c.lockout, low=0.0, high=1e3)
@@ -24,4 +63,56 @@ def check_switch_options(c: Any) -> None:
         high=1.0,
         high_open=True,
         hint="fraction of the last peak-to-peak swing a new extremum must exceed.",
+    )
+
+
+def new_state(n_pairs: int) -> NDArray[np.float64]:
+    """The law's initial state for ``n_pairs`` pairs, shape (max(P, 1), SW_LEN)."""
+    st = np.zeros((max(n_pairs, 1), SW_LEN))
+    st[:, SW_T] = -1e300
+    st[:, SW_SCHED] = math.inf
+    return st
+
+
+@jit
+def accept_extremum(
+    state: NDArray[np.float64],
+    p: int,
+    t: float,
+    typ: float,
+    val: float,
+    lockout: float,
+    hysteresis: float,
+) -> bool:  # pragma: no cover - compiled
+    """Whether an extremum of type ``typ`` (±1) and value ``val`` at ``t`` counts."""
+    last = state[p, SW_TYPE]
+    if typ == last:
+        return False
+    if t - state[p, SW_T] < lockout:
+        return False
+    if last != 0.0 and (val - state[p, SW_VAL]) * typ < hysteresis * state[p, SW_SWING]:
+        return False
+    return True
+
+
+@jit
+def commit_extremum(
+    state: NDArray[np.float64], p: int, t: float, typ: float, val: float
+) -> None:  # pragma: no cover - compiled
+    """Record an accepted extremum (alternation and hysteresis memory)."""
+    if state[p, SW_TYPE] != 0.0:
+        state[p, SW_SWING] = abs(val - state[p, SW_VAL])
+    state[p, SW_TYPE] = typ
+    state[p, SW_VAL] = val
+    state[p, SW_T] = t
+
+
+def switch_law(c: Any) -> SwitchLaw:
+    """The :class:`~piezoflag.circuits.hybrid.SwitchLaw` of a switched circuit's
+    parameters (``trigger``, ``switch_delay``, ``lockout``, ``hysteresis``)."""
+    return SwitchLaw(
+        trigger=c.trigger,
+        delay=c.switch_delay,
+        lockout=c.lockout,
+        hysteresis=c.hysteresis,
     )

@@ -15,44 +15,13 @@ import numpy as np
 from numpy.typing import NDArray
 
 from piezoflag.errors import IntegrationError
-from piezoflag.integrate import kernels
-from piezoflag.integrate.solution import STATUS_FROM_CODE, Solution, Status
+from piezoflag.integrate.registry import BACKENDS
+from piezoflag.integrate.solution import Solution, Status
+from piezoflag.integrate.timestep import default_time_step
 from piezoflag.model.system import FlagSystem
 from piezoflag.params.options import SolverOptions
 
-__all__ = ["default_time_step", "simulate"]
-
-#: Automatic steps (flow units), chosen by measured accuracy against a
-#: converged reference (benchmarks/README.md): η within ~1e-5 of dt → 0.
-DT_NO_SWITCH = 0.03
-DT_SWITCHING = 0.008
-
-
-def default_time_step(system: FlagSystem) -> float:
-    """The RK4 step used when ``SolverOptions.dt`` is ``None``.
-
-    0.03 without switching circuits, 0.008 with SSHI pairs, and never above
-    0.6 × the RK4 stability limit 2.8/ω_N, with ω_N = λ_N²/(U*√(1 + 𝓜))
-    the highest modal frequency (MODEL.md §5.4): at U* = 14.5 the cap is
-    0.029 for N = 10 and 0.012 for N = 16.
-
-    Examples
-    --------
-    >>> from piezoflag.params import FlagParams
-    >>> flag = FlagParams(u_star=14.5, m_star=0.67, h_star=0.3, n_modes=8)
-    >>> default_time_step(FlagSystem(flag))
-    0.03
-    >>> round(default_time_step(FlagSystem(flag.__class__(
-    ...     u_star=14.5, m_star=0.67, h_star=0.3, n_modes=10))), 4)
-    0.0294
-    """
-    f = system.flag
-    switching = any(p.circuit.kind != "standard" for p in system.pairs)
-    dt = DT_SWITCHING if switching else DT_NO_SWITCH
-    lam_n = float(system.basis.lam[-1])
-    omega_n = lam_n**2 / (f.u_star * np.sqrt(1.0 + f.added_mass))
-    return float(min(dt, 0.6 * 2.8 / omega_n))
-
+__all__ = ["simulate"]
 
 FloatArray = NDArray[np.float64]
 
@@ -116,54 +85,9 @@ def simulate(
         if not np.all(np.isfinite(x0)):
             raise ValueError("x0 must be finite (got NaN or inf entries).")
         # energy integrals restart from zero; a closed switch cannot be resumed
-        sl = system.slices()
-        x0[sl["j"]] = 0.0
-        x0[2 * system.n_modes + 2 * system.n_pairs :] = 0.0
-    if opts.dt is None:
-        opts = dataclasses.replace(opts, dt=default_time_step(system))
-    if opts.backend == "scipy":
-        from piezoflag.integrate.scipy_backend import simulate_scipy
-
-        return _raise_or_return(simulate_scipy(system, opts, x0), raise_on_failure)
-    b = system.basis
-    n_steps = int(np.ceil(opts.t_max / opts.dt - 1e-9))
-    n_rec = n_steps // opts.record_stride + 2
-    rec = np.zeros((n_rec, system.n_state))
-    rec_t = np.zeros(n_rec)
-    n_acc = system.n_state - 2 * system.n_modes - 2 * system.n_pairs
-    cyc = np.zeros((n_steps // 8 + 16, 3 + n_acc + system.n_pairs))
-    max_events = max(16, n_steps // 4) if system.n_pairs else 1
-    ev = np.zeros((max_events, 6))
-    status, nr, nc, ne, t_end, x_end, period_m = kernels.integrate(
-        x0,
-        0.0,
-        opts.dt,
-        opts.t_max,
-        opts.t_min,
-        opts.record_stride,
-        opts.saturation_tol,
-        opts.saturation_cycles,
-        opts.blowup_amplitude,
-        *system.kernel_arrays(),
-        b.tip,
-        rec,
-        rec_t,
-        cyc,
-        ev,
-        max_events,
-        opts.stationary_tol,
-        opts.stationary_window,
-    )
-    sol = Solution(
-        system=system,
-        options=opts,
-        t=rec_t[:nr].copy(),
-        x=rec[:nr].copy(),
-        cycles=cyc[:nc].copy(),
-        events=ev[: min(ne, max_events)].copy(),
-        status=STATUS_FROM_CODE[int(status)],
-        t_end=float(t_end),
-        x_end=np.asarray(x_end).copy(),
-        period_multiplicity=int(period_m),
-    )
-    return _raise_or_return(sol, raise_on_failure)
+        x0 = system.layout.restart(x0)
+    step, cycle = opts.step, opts.cycle
+    if step.dt is None:
+        step = dataclasses.replace(step, dt=default_time_step(system))
+    backend = BACKENDS[step.backend]
+    return _raise_or_return(backend(system, step, cycle, x0), raise_on_failure)

@@ -1,41 +1,45 @@
-"""The coupled flag + circuits system: state layout and right-hand side.
+"""The coupled flag + circuits system: composition of the terms and the
+NumPy reference right-hand side.
 
-State vector (MODEL.md §5.3)::
+:class:`FlagSystem` composes the structural terms (:mod:`.bending`,
+:mod:`.fluid`, :mod:`.piezo`) with each pair's circuit automaton
+(:mod:`piezoflag.circuits.hybrid`) on the state layout of :mod:`.layout`.
+:meth:`FlagSystem.rhs` is the plain NumPy implementation of the equations,
+used to cross-check the compiled kernel (:mod:`piezoflag.model.rhs`) and as
+the benchmark baseline; :meth:`FlagSystem.kernel_model` packs everything the
+compiled kernel reads into one object.
 
-    X = ( q (N) | q̇ (N) | v (P) | j (P) | E_fluid, E_drag | E_harv (P) | E_switch (P) )
-
-with q the modal amplitudes, v_p the pair voltages, j_p the switch-branch
-currents of resolved SSHI pairs (zero while a switch is open), and running
-integrals of the powers (fluid → solid, drag dissipation, harvested per pair,
-switch losses per pair) that the time integrator carries along, so that mean
-powers over whole cycles are exact to the integrator's order.
-
-This module holds the plain NumPy implementation of the equations, used to
-cross-check the compiled kernel (:mod:`piezoflag.kernels`) and as the
-benchmark baseline. Symbols at the quadrature nodes: ``yp`` = y', ``ypp`` = y'',
-``yd`` = ẏ, ``ydp`` = ẏ', ``xd2`` = ẋ₂, ``xdd2v`` = ẍ₂ᵛ, ``Y`` = Y_i(s).
+Symbols at the quadrature nodes: ``yp`` = y', ``ypp`` = y'', ``yd`` = ẏ,
+``ydp`` = ẏ', ``xd2`` = ẋ₂, ``xdd2v`` = ẍ₂ᵛ, ``Y`` = Y_i(s)
+(docs/model.md §4).
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from piezoflag.circuits.electrode import ElectrodePair
-from piezoflag.circuits.sshi import SSHICircuit
-from piezoflag.circuits.sshi_rlc import SSHIRLCCircuit
+from piezoflag.circuits.hybrid import (
+    ROW,
+    HybridCircuit,
+    flow_numpy,
+    pack,
+    powers_numpy,
+)
+from piezoflag.model import bending, fluid, piezo
 from piezoflag.model.galerkin import GalerkinBasis, build_basis
+from piezoflag.model.layout import StateLayout
+from piezoflag.model.rhs import KernelModel, deriv, make_work
 from piezoflag.params.flag import FlagParams
 
 __all__ = ["FlagSystem"]
 
 FloatArray = NDArray[np.float64]
-
-KIND_CODES = {"standard": 0, "sshi": 1, "sshi-rlc": 2}
-TRIGGER_CODES = {"theta": 0, "voltage": 1}
 
 
 @dataclass(frozen=True, eq=False)
@@ -51,7 +55,7 @@ class FlagSystem:
 
     Examples
     --------
-    >>> from piezoflag.params import FlagParams, ElectrodePair, StandardCircuit
+    >>> from piezoflag import FlagParams, ElectrodePair, StandardCircuit
     >>> sys_ = FlagSystem(FlagParams(u_star=14.5, m_star=0.67, h_star=0.3, n_modes=4),
     ...     (ElectrodePair(circuit=StandardCircuit(alpha=0.1, beta=1.0)),))
     >>> sys_.n_state
@@ -61,6 +65,8 @@ class FlagSystem:
     flag: FlagParams
     pairs: tuple[ElectrodePair, ...] = ()
     basis: GalerkinBasis = field(init=False)
+    layout: StateLayout = field(init=False)
+    circuits: tuple[HybridCircuit, ...] = field(init=False)
 
     def __post_init__(self) -> None:
         if not isinstance(self.flag, FlagParams):
@@ -77,6 +83,14 @@ class FlagSystem:
         object.__setattr__(
             self, "basis", build_basis(self.flag.n_modes, pairs, self.flag.quad_nodes)
         )
+        object.__setattr__(self, "layout", StateLayout(self.flag.n_modes, len(pairs)))
+        object.__setattr__(
+            self,
+            "circuits",
+            tuple(
+                p.circuit.hybrid(u_star=self.flag.u_star, ell=p.length) for p in pairs
+            ),
+        )
 
     # -- layout -----------------------------------------------------------------
     @property
@@ -92,54 +106,24 @@ class FlagSystem:
     @property
     def n_state(self) -> int:
         """Length of the full state vector including the energy integrals."""
-        return 2 * self.n_modes + 4 * self.n_pairs + 2
+        return self.layout.n_state
+
+    @property
+    def is_switched(self) -> bool:
+        """Whether any pair's circuit switches."""
+        return any(c.is_switched for c in self.circuits)
 
     def slices(self) -> dict[str, slice]:
-        """Named slices of the state vector."""
-        n, p = self.n_modes, self.n_pairs
-        return {
-            "q": slice(0, n),
-            "qd": slice(n, 2 * n),
-            "v": slice(2 * n, 2 * n + p),
-            "j": slice(2 * n + p, 2 * n + 2 * p),
-            "e_fluid": slice(2 * n + 2 * p, 2 * n + 2 * p + 1),
-            "e_drag": slice(2 * n + 2 * p + 1, 2 * n + 2 * p + 2),
-            "e_harv": slice(2 * n + 2 * p + 2, 2 * n + 3 * p + 2),
-            "e_switch": slice(2 * n + 3 * p + 2, 2 * n + 4 * p + 2),
-        }
+        """Named slices of the state vector (:meth:`StateLayout.slices`)."""
+        return self.layout.slices()
 
     def initial_state(self, perturbation: float = 1e-3) -> FloatArray:
-        """q₁(0) = ``perturbation``, everything else 0 (MODEL.md §5.4)."""
+        """q₁(0) = ``perturbation``, everything else 0 (docs/model.md §6.2)."""
         x = np.zeros(self.n_state)
         x[0] = perturbation
         return x
 
-    # -- packed arrays for the compiled kernel -----------------------------------
-    def pair_table(self) -> FloatArray:
-        """Per-pair numeric parameters, shape (P, 12), as the kernel reads them.
-
-        Columns: kind, α/U*, β, γ, Γ, ζ, trigger, switch_delay, lockout,
-        hysteresis, substeps, ℓ.
-        """
-        tab = np.zeros((self.n_pairs, 12))
-        for k, p in enumerate(self.pairs):
-            c = p.circuit
-            tab[k, 0] = KIND_CODES[c.kind]
-            tab[k, 1] = c.alpha / self.flag.u_star
-            tab[k, 2] = c.beta
-            if isinstance(c, SSHICircuit | SSHIRLCCircuit):
-                tab[k, 3] = c.gamma_inv
-                tab[k, 6] = TRIGGER_CODES[c.trigger]
-                tab[k, 7] = c.switch_delay
-                tab[k, 8] = c.lockout
-                tab[k, 9] = c.hysteresis
-            if isinstance(c, SSHIRLCCircuit):
-                tab[k, 4] = c.gamma
-                tab[k, 5] = c.zeta
-                tab[k, 10] = c.substeps
-            tab[k, 11] = p.length
-        return tab
-
+    # -- packed model for the compiled kernel ------------------------------------
     def scalars(self) -> FloatArray:
         """Model scalars: 1/U*², 𝓜, 𝓒, nonlinear flag, cubic-coupling flag."""
         f = self.flag
@@ -153,37 +137,63 @@ class FlagSystem:
             ]
         )
 
-    def kernel_arrays(self) -> tuple[FloatArray, ...]:
-        """The model arrays of :func:`piezoflag.kernels.deriv`, in its order.
+    def circuit_table(self) -> FloatArray:
+        """The packed circuits, one row per pair, shape (P, ROW)."""
+        tab = np.zeros((self.n_pairs, ROW))
+        for k, c in enumerate(self.circuits):
+            tab[k] = pack(c)
+        return tab
 
-        ``(scalars, φ, φ', φ'', w, Φ, B, C, λ⁴, end_slopes, end_coef,
-        pair_table)``: everything the compiled right-hand side reads besides
-        the state, built once per integration.
-        """
+    def kernel_model(self) -> Any:
+        """Everything the compiled kernel reads besides the state, built once
+        per integration (:class:`piezoflag.model.rhs.KernelModel`)."""
         b = self.basis
-        return (
-            self.scalars(),
-            b.phi,
-            b.dphi,
-            b.ddphi,
-            b.w,
-            b.Phi,
-            b.B,
-            b.C,
-            b.lam4,
-            b.end_slopes,
-            b.end_coef,
-            self.pair_table(),
+        return KernelModel(
+            scalars=self.scalars(),
+            phi=b.phi,
+            dphi=b.dphi,
+            ddphi=b.ddphi,
+            w=b.w,
+            Phi=b.Phi,
+            B=b.B,
+            C=b.C,
+            lam4=b.lam4,
+            end_slopes=b.end_slopes,
+            end_coef=b.end_coef,
+            tip=b.tip,
+            tip_slope=b.tip_slope,
+            circuits=self.circuit_table(),
+            layout=self.layout.offsets(),
         )
 
+    def compiled_rhs(
+        self, x: FloatArray, mode: Sequence[int] | None = None
+    ) -> tuple[FloatArray, FloatArray]:
+        """dX/dt and (g, ġ, Δθ) per pair from the compiled :func:`~piezoflag.model.rhs.deriv`.
+
+        For tests and benchmarks; raises ``LinAlgError`` on a singular mass matrix.
+        """
+        b = self.basis
+        md = np.zeros(max(self.n_pairs, 1), dtype=np.int64)
+        if mode is not None and self.n_pairs:
+            md[: self.n_pairs] = np.asarray(mode, dtype=np.int64)
+        work = make_work(self.n_modes, b.w.size, self.n_pairs, b.end_slopes.shape[0])
+        dx = np.zeros(self.n_state)
+        aux = np.zeros(3 * max(self.n_pairs, 1))
+        xx = np.asarray(x, dtype=np.float64)
+        if not deriv(xx, md, dx, aux, self.kernel_model(), work):
+            raise np.linalg.LinAlgError("singular mass matrix in the compiled RHS")
+        return dx, aux
+
     # -- NumPy reference implementation ----------------------------------------
-    def _fields(self, q: FloatArray, qd: FloatArray) -> dict[str, FloatArray]:
+    def fields(self, q: FloatArray, qd: FloatArray) -> dict[str, FloatArray]:
+        """Node fields y', y'', ẏ, ẏ', Y_l, ẋ₂, ẍ₂ᵛ (docs/model.md (4.2))."""
         b = self.basis
         yp = q @ b.dphi
         ypp = q @ b.ddphi
         yd = qd @ b.phi
         ydp = qd @ b.dphi
-        # Y_l(s) = Σ_k q_k Φ_kl(s);  V_l(s) = Σ_k q̇_k Φ_kl(s)   (MODEL.md §5.2)
+        # Y_l(s) = Σ_k q_k Φ_kl(s);  V_l(s) = Σ_k q̇_k Φ_kl(s)
         Y = np.einsum("k,klm->lm", q, b.Phi)
         V = np.einsum("k,klm->lm", qd, b.Phi)
         xd2 = -(qd @ Y)  # ẋ₂ = −Σ q_k q̇_l Φ_kl
@@ -191,7 +201,7 @@ class FlagSystem:
         return dict(yp=yp, ypp=ypp, yd=yd, ydp=ydp, Y=Y, xd2=xd2, xdd2v=xdd2v)
 
     def electrode_terms(self, q: FloatArray, qd: FloatArray) -> dict[str, FloatArray]:
-        """Δθ_p, D_p[φ_i] and g_p = dΔθ_p/dt (MODEL.md (4.3)).
+        """Δθ_p, D_p[φ_i] and g_p = dΔθ_p/dt (docs/model.md (3.2)–(3.3)).
 
         Returns
         -------
@@ -199,21 +209,14 @@ class FlagSystem:
             ``dtheta`` (P,), ``D`` (P, N), ``g`` (P,).
         """
         b = self.basis
-        ype = b.end_slopes @ q  # y'(s_e)
-        if self.flag.coupling == "cubic":
-            th = ype + ype**3 / 6.0
-            fac = 1.0 + 0.5 * ype**2
-        else:
-            th = ype
-            fac = np.ones_like(ype)
-        dtheta = b.end_coef @ th
-        D = b.end_coef @ (fac[:, None] * b.end_slopes)
-        return {"dtheta": dtheta, "D": D, "g": D @ qd}
+        return piezo.electrode_numpy(
+            b.end_slopes, b.end_coef, self.flag.coupling == "cubic", q, qd
+        )
 
     def mass_and_forces(
         self, q: FloatArray, qd: FloatArray, v: FloatArray
     ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray]:
-        """𝕄(q), 𝔽(q, q̇, v) of MODEL.md (5.1)–(5.2), split for bookkeeping.
+        """𝕄(q), 𝔽(q, q̇, v) of docs/model.md (4.1), split for bookkeeping.
 
         Returns
         -------
@@ -230,55 +233,39 @@ class FlagSystem:
         """
         f, b = self.flag, self.basis
         n = self.n_modes
-        Mc, Cc, inv_u2 = f.added_mass, f.drag, 1.0 / f.u_star**2
+        mc, inv_u2 = f.added_mass, 1.0 / f.u_star**2
         w = b.w
-        fl = self._fields(q, qd)
-        yp, ypp, yd, ydp = fl["yp"], fl["ypp"], fl["yd"], fl["ydp"]
-        wv = yd + yp
-        # Linear parts: (1+𝓜)q̈ + 𝓜(2Bq̇ + Cq) + Λ⁴q/U*²   (MODEL.md (6.1))
+        fl = self.fields(q, qd)
+        yp, ypp = fl["yp"], fl["ypp"]
+        # linear parts: (1+𝓜)q̈ + 𝓜(2Bq̇ + Cq) + Λ⁴q/U*²   (docs/model.md (4.4))
         M_solid = np.eye(n)
-        M_fluid = Mc * np.eye(n)
-        F_solid = inv_u2 * b.lam4 * q
-        F_fluid = Mc * (2.0 * b.B @ qd + b.C @ q)
-        F_drag = Cc * (b.phi @ (w * np.abs(wv) * wv))  # 𝓒∫φ_i|w|w
+        M_fluid = mc * np.eye(n)
+        F_solid = bending.linear_numpy(inv_u2, b.lam4, q)
+        F_fluid = mc * (2.0 * b.B @ qd + b.C @ q)
+        F_drag = fluid.drag_numpy(f.drag, w, b.phi, fl["yd"], yp)
         if f.nonlinear:
-            Y, xd2, xdd2v = fl["Y"], fl["xd2"], fl["xdd2v"]
+            Y, xdd2v = fl["Y"], fl["xdd2v"]
             # solid inertia: Σ G_ijkl q_j q_k = ∫Y_iY_l ; Σ G q q̇ q̇ = ∫Y_i(−ẍ₂ᵛ)
             M_solid = M_solid + (Y * w) @ Y.T
             F_solid = F_solid + Y @ (w * (-xdd2v))
-            # bending, cubic part: ∫(φ_i'' y'' y'² + φ_i' y' y''²)/U*²
-            F_solid = F_solid + inv_u2 * (
-                b.ddphi @ (w * ypp * yp**2) + b.dphi @ (w * yp * ypp**2)
-            )
+            F_solid = F_solid + bending.cubic_numpy(inv_u2, w, b.dphi, b.ddphi, yp, ypp)
             # LAEBT mass: −𝓜∫φ_iφ_l y'² + 𝓜∫y'(φ_iY_l + φ_lY_i)
             Ayp = (b.phi * (w * yp)) @ Y.T
             M_fluid = (
-                M_fluid - Mc * (b.phi * (w * yp**2)) @ b.phi.T + Mc * (Ayp + Ayp.T)
+                M_fluid - mc * (b.phi * (w * yp**2)) @ b.phi.T + mc * (Ayp + Ayp.T)
             )
-            R1t = 2.0 * ydp + ypp
-            R3t = (
-                -yp * xdd2v
-                - 2.0 * ydp * xd2
-                - 2.0 * yd * yp * ydp
-                - 3.0 * yd * yp * ypp
-                - 0.5 * yd**2 * ypp
-                - yp**2 * ypp
-                - 2.0 * xd2 * ypp
-            )
-            F_fluid = F_fluid + Mc * (
-                b.phi @ (w * (-0.5 * yp**2 * R1t + R3t)) + Y @ (w * yp * R1t)
-            )
+            F_fluid = F_fluid + fluid.laebt_numpy(mc, w, b.phi, Y, fl)
         F_fluid = F_fluid + F_drag
         el = self.electrode_terms(q, qd)
-        tab = self.pair_table()
-        F_piezo = -(tab[:, 1] * v) @ el["D"] if self.n_pairs else np.zeros(n)
+        kc = np.array([c.coupling for c in self.circuits])
+        F_piezo = -(kc * v) @ el["D"] if self.n_pairs else np.zeros(n)
         return M_solid + M_fluid, F_solid + F_fluid + F_piezo, M_fluid, F_fluid, F_drag
 
     def rhs(
         self,
         t: float,
         x: FloatArray,
-        closed: Sequence[bool] | NDArray[np.bool_] | None = None,
+        mode: Sequence[int] | NDArray[np.int64] | None = None,
     ) -> FloatArray:
         """dX/dt for the full state (NumPy reference implementation).
 
@@ -288,8 +275,8 @@ class FlagSystem:
             Time (the system is autonomous; kept for ODE-solver signatures).
         x
             State, shape (n_state,).
-        closed
-            Which resolved-SSHI switches are closed, shape (P,); default none.
+        mode
+            Each pair's circuit mode, shape (P,); default all 0 (switches open).
 
         Returns
         -------
@@ -299,57 +286,49 @@ class FlagSystem:
         q, qd, v, j = x[sl["q"]], x[sl["qd"]], x[sl["v"]], x[sl["j"]]
         M, F, M_fluid, F_fluid, F_drag = self.mass_and_forces(q, qd, v)
         qdd = np.linalg.solve(M, -F)
-        tab = self.pair_table()
         el = self.electrode_terms(q, qd)
         dx = np.zeros_like(x)
         dx[sl["q"]] = qd
         dx[sl["qd"]] = qdd
-        if self.n_pairs:
-            ell, kc, beta = tab[:, 11], tab[:, 1], tab[:, 2]
-            cl = (
-                np.zeros(self.n_pairs, bool)
-                if closed is None
-                else np.asarray(closed, bool)
+        lay = self.layout
+        modes = np.zeros(self.n_pairs, dtype=np.int64) if mode is None else mode
+        for p, c in enumerate(self.circuits):
+            m = int(modes[p])
+            z = np.array([v[p], j[p]])
+            dz = flow_numpy(c, m, z, float(el["g"][p]))
+            dx[lay.v0 + p], dx[lay.j0 + p] = dz
+            dx[lay.harv0 + p], dx[lay.switch0 + p] = powers_numpy(
+                c, m, z, float(el["g"][p])
             )
-            jj = np.where(cl, j, 0.0)
-            # MODEL.md (2.4)/(5.5): v̇ = −v/β − (α/(U*ℓ)) dΔθ/dt − j
-            dx[sl["v"]] = -v / beta - kc / ell * el["g"] - jj
-            gam, zeta = tab[:, 4], tab[:, 5]
-            dx[sl["j"]] = np.where(cl, gam**2 * v - 2.0 * zeta * gam * jj, 0.0)
-            dx[sl["e_harv"]] = ell * v**2 / beta
-            safe_g = np.where(gam > 0, gam, 1.0)
-            dx[sl["e_switch"]] = np.where(cl, 2.0 * zeta * ell * jj**2 / safe_g, 0.0)
         # power given by the fluid to the solid: −(M_fluid q̈ + F_fluid)·q̇
         dx[sl["e_fluid"]] = -(M_fluid @ qdd + F_fluid) @ qd
         dx[sl["e_drag"]] = -(F_drag @ qd)
         return dx
 
     def energy(self, x: FloatArray) -> dict[str, float]:
-        """Stored energies of the truncated system (MODEL.md §8.1-2).
+        """Stored energies of the truncated system (docs/model.md §8).
 
         Returns
         -------
         dict
             ``kinetic`` ½Σq̇² + ½∫ẋ₂², ``elastic`` (1/(2U*²))∫y''²(1+y'²)
-            (cubic model; linear model drops the y'² and ẋ₂ terms),
-            ``electric`` ½Σℓ_p v_p² + ½Σℓ_p j_p²/Γ_p², and ``total``.
+            (cubic model; the linear model drops the y'² and ẋ₂ terms),
+            ``electric`` Σ_p ½ z_pᵀ W_p z_p (½ℓ_p v_p², plus ½ℓ_p j_p²/Γ_p²
+            for a resolved switch), and ``total``.
         """
         sl = self.slices()
         q, qd, v, j = x[sl["q"]], x[sl["qd"]], x[sl["v"]], x[sl["j"]]
         b, f = self.basis, self.flag
-        fl = self._fields(q, qd)
+        fl = self.fields(q, qd)
         kin = 0.5 * qd @ qd
         ela = 0.5 / f.u_star**2 * float(b.lam4 @ q**2)
         if f.nonlinear:
             kin += 0.5 * float(b.w @ fl["xd2"] ** 2)
             ela += 0.5 / f.u_star**2 * float(b.w @ (fl["ypp"] ** 2 * fl["yp"] ** 2))
-        tab = self.pair_table()
         ele = 0.0
-        if self.n_pairs:
-            ell, gam = tab[:, 11], tab[:, 4]
-            ele = 0.5 * float(ell @ v**2)
-            mask = gam > 0
-            ele += 0.5 * float(np.sum(ell[mask] * j[mask] ** 2 / gam[mask] ** 2))
+        for p, c in enumerate(self.circuits):
+            z = np.array([v[p], j[p]])
+            ele += 0.5 * float(z @ c.energy @ z)
         return {
             "kinetic": kin,
             "elastic": ela,

@@ -8,12 +8,17 @@ from typing import Literal
 from piezoflag.errors import check_range
 from piezoflag.params.validate import check_choice, check_int
 
-__all__ = ["SolverOptions"]
+__all__ = ["CycleOptions", "SolverOptions", "StepOptions"]
 
 
 @dataclass(frozen=True, kw_only=True, slots=True)
 class SolverOptions:
-    """Time-integration and limit-cycle detection options.
+    """Time-integration and limit-cycle detection options, in one flat object.
+
+    The integrators read two parts: :attr:`step` (:class:`StepOptions`: dt,
+    backend, rtol, record_stride) and :attr:`cycle` (:class:`CycleOptions`:
+    t_max, t_min, saturation, stationarity, averaging, perturbation and
+    blow-up). This class joins them for convenience and validates each field.
 
     Parameters
     ----------
@@ -101,3 +106,91 @@ class SolverOptions:
         check_range("blowup_amplitude", self.blowup_amplitude, low=0.0, low_open=True)
         check_choice("backend", self.backend, ("numba", "scipy"))
         check_range("rtol", self.rtol, low=1e-14, high=1e-2)
+
+    @property
+    def step(self) -> StepOptions:
+        """The stepping part: ``dt``, ``backend``, ``rtol``, ``record_stride``."""
+        return StepOptions(**{f: getattr(self, f) for f in StepOptions.FIELDS})
+
+    @property
+    def cycle(self) -> CycleOptions:
+        """The limit-cycle (stop-rule) part: start, saturation, stationarity,
+        decay, blow-up and averaging."""
+        return CycleOptions(**{f: getattr(self, f) for f in CycleOptions.FIELDS})
+
+    @classmethod
+    def from_parts(cls, step: StepOptions, cycle: CycleOptions) -> SolverOptions:
+        """Join a :class:`StepOptions` and a :class:`CycleOptions`.
+
+        Examples
+        --------
+        >>> o = SolverOptions(dt=0.01, t_max=50.0)
+        >>> SolverOptions.from_parts(o.step, o.cycle) == o
+        True
+        """
+        kw = {f: getattr(step, f) for f in StepOptions.FIELDS}
+        kw.update({f: getattr(cycle, f) for f in CycleOptions.FIELDS})
+        return cls(**kw)
+
+
+@dataclass(frozen=True, kw_only=True, slots=True)
+class StepOptions:
+    """How to step: the integrator and its resolution (see :class:`SolverOptions`).
+
+    Examples
+    --------
+    >>> StepOptions(dt=0.01).backend
+    'numba'
+    """
+
+    FIELDS = ("dt", "backend", "rtol", "record_stride")
+
+    dt: float | None = None
+    backend: Literal["numba", "scipy"] = "numba"
+    rtol: float = 1e-9
+    record_stride: int = 1
+
+    def __post_init__(self) -> None:
+        SolverOptions(
+            dt=self.dt,
+            backend=self.backend,
+            rtol=self.rtol,
+            record_stride=self.record_stride,
+        )
+
+
+@dataclass(frozen=True, kw_only=True, slots=True)
+class CycleOptions:
+    """When to stop and what to average: the limit-cycle search
+    (see :class:`SolverOptions` for each field).
+
+    Examples
+    --------
+    >>> CycleOptions(t_max=300.0).saturation_tol
+    1e-05
+    """
+
+    FIELDS = (
+        "t_max",
+        "t_min",
+        "saturation_tol",
+        "saturation_cycles",
+        "stationary_tol",
+        "stationary_window",
+        "average_cycles",
+        "perturbation",
+        "blowup_amplitude",
+    )
+
+    t_max: float = 1500.0
+    t_min: float = 40.0
+    saturation_tol: float = 1e-5
+    saturation_cycles: int = 4
+    stationary_tol: float = 2e-3
+    stationary_window: int = 30
+    average_cycles: int = 4
+    perturbation: float = 1e-3
+    blowup_amplitude: float = 5.0
+
+    def __post_init__(self) -> None:
+        SolverOptions(**{f: getattr(self, f) for f in self.FIELDS})

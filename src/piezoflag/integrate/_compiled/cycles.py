@@ -1,0 +1,185 @@
+"""Per-cycle records, saturation (period-m), stationarity and decay.
+
+A cycle ends at each up-crossing of y(1, t). Its row in the cycle table holds
+the time, max and min of y(1) over the cycle, the energy integrals
+interpolated at the crossing and the switch counts per pair. The run has
+saturated when cycle k repeats cycle k − m in A and P_e for
+``sat_cycles``·m cycles (m = 1 … MAX_PERIOD: period-m cycles occur at strong
+SSHI coupling); it is statistically stationary when the mean A and P_e over
+two successive windows agree; it has decayed when A fell below 1e-4 of the
+first cycle's (docs/model.md §6.4).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from piezoflag._jit import jit
+from piezoflag.integrate._compiled.hermite import hermite, hermite_root
+from piezoflag.model.layout import L_BASE
+
+__all__ = [
+    "CS_AFIRST",
+    "CS_DECAYED",
+    "CS_PERIOD",
+    "CS_STATIONARY",
+    "CYC_T",
+    "CYC_YMAX",
+    "CYC_YMIN",
+    "MAX_PERIOD",
+    "cycle_step",
+    "new_cycle_state",
+]
+
+#: Longest cycle multiplicity (period-m cycles) the saturation test looks for.
+MAX_PERIOD = 4
+
+# Cycle record columns (then the energy integrals, then the switch counts).
+CYC_T, CYC_YMAX, CYC_YMIN = 0, 1, 2
+
+# Cycle-detection state: first amplitude, period found, stationary, decayed,
+# running max and min of y(1) over the current cycle, then the per-m counters.
+CS_AFIRST, CS_PERIOD, CS_STATIONARY, CS_DECAYED, CS_YMAX, CS_YMIN = range(6)
+CS_CONV = 6
+
+
+def new_cycle_state() -> np.ndarray:
+    """The initial cycle-detection state."""
+    cs = np.zeros(CS_CONV + MAX_PERIOD + 1)
+    cs[CS_AFIRST] = -1.0
+    cs[CS_YMAX] = -1e300
+    cs[CS_YMIN] = 1e300
+    return cs
+
+
+@jit
+def _cycle_stats(cyc: Any, k: int, npair: int) -> tuple[float, float]:  # pragma: no cover
+    """A and P_e of the cycle ending at up-crossing k (k ≥ 1)."""
+    T = cyc[k, 0] - cyc[k - 1, 0]
+    A = cyc[k, 1] - cyc[k, 2]
+    pe = 0.0
+    for p in range(npair):
+        pe += (cyc[k, 5 + p] - cyc[k - 1, 5 + p]) / T
+    return A, pe
+
+
+@jit
+def _cycles_match(cyc: Any, k: int, m: int, npair: int, tol: float) -> bool:  # pragma: no cover
+    """Cycle k equals cycle k − m in A and P_e to relative ``tol``."""
+    A1, p1 = _cycle_stats(cyc, k, npair)
+    A0, p0 = _cycle_stats(cyc, k - m, npair)
+    okA = abs(A1 - A0) <= tol * abs(A1)
+    okP = abs(p1 - p0) <= tol * abs(p1) or (p1 == 0.0 and p0 == 0.0)
+    return okA and okP
+
+
+@jit
+def _windows_match(cyc: Any, k: int, W: int, npair: int, tol: float) -> bool:  # pragma: no cover
+    """Mean A and P_e over cycles (k−W, k] and (k−2W, k−W] agree to ``tol``."""
+    a1 = 0.0
+    a0 = 0.0
+    p1 = 0.0
+    p0 = 0.0
+    for i in range(W):
+        A, pe = _cycle_stats(cyc, k - i, npair)
+        a1 += A
+        p1 += pe
+        A, pe = _cycle_stats(cyc, k - W - i, npair)
+        a0 += A
+        p0 += pe
+    okA = abs(a1 - a0) <= tol * abs(a1)
+    okP = abs(p1 - p0) <= tol * abs(p1) or (p1 == 0.0 and p0 == 0.0)
+    return okA and okP
+
+
+@jit
+def _tests(cyc: Any, n_cyc: int, npair: int, cs: Any, opts: Any) -> None:  # pragma: no cover
+    """Saturation, decay and stationarity after cycle ``n_cyc`` was recorded."""
+    A1 = cyc[n_cyc, 1] - cyc[n_cyc, 2]
+    A0 = cyc[n_cyc - 1, 1] - cyc[n_cyc - 1, 2]
+    for m in range(1, MAX_PERIOD + 1):
+        if n_cyc >= m + 1:
+            if _cycles_match(cyc, n_cyc, m, npair, opts.sat_tol):
+                cs[CS_CONV + m] += 1.0
+            else:
+                cs[CS_CONV + m] = 0.0
+            if cs[CS_CONV + m] >= opts.sat_cycles * m and cs[CS_PERIOD] == 0.0:
+                cs[CS_PERIOD] = m
+    if cs[CS_AFIRST] < 0.0:
+        cs[CS_AFIRST] = A1
+    elif A1 < 1e-4 * cs[CS_AFIRST] and A1 < A0:
+        cs[CS_DECAYED] = 1.0
+    # statistically stationary (quasi-periodic or chaotic)
+    win = opts.stat_window
+    if cs[CS_PERIOD] == 0.0 and win > 0 and n_cyc >= 2 * win + 1:
+        if _windows_match(cyc, n_cyc, win, npair, opts.stat_tol):
+            cs[CS_STATIONARY] = 1.0
+
+
+@jit
+def cycle_step(
+    t: float,
+    h: float,
+    x: Any,
+    xn: Any,
+    k1: Any,
+    k1n: Any,
+    nsw: Any,
+    model: Any,
+    cyc: Any,
+    n_cyc: int,
+    cs: Any,
+    opts: Any,
+) -> int:  # pragma: no cover - compiled
+    """Track the extrema of y(1) on the step (t, t + h] and record a cycle at an
+    up-crossing; returns the new number of cycles."""
+    tip = model.tip
+    nm = tip.shape[0]
+    npair = model.circuits.shape[0]
+    base = model.layout[L_BASE]
+    n_acc = x.size - base
+    y0 = 0.0
+    yd0 = 0.0
+    y1 = 0.0
+    yd1 = 0.0
+    for k in range(nm):
+        y0 += tip[k] * x[k]
+        yd0 += tip[k] * x[nm + k]
+        y1 += tip[k] * xn[k]
+        yd1 += tip[k] * xn[nm + k]
+    if h <= 0.0:
+        return n_cyc
+    # extremum inside the step (zero of ẏ(1)), refined by Hermite
+    if yd0 * yd1 < 0.0:
+        ydd0 = 0.0
+        ydd1 = 0.0
+        for k in range(nm):
+            ydd0 += tip[k] * k1[nm + k]
+            ydd1 += tip[k] * k1n[nm + k]
+        te = hermite_root(h, yd0, ydd0, yd1, ydd1)
+        ye, _dd = hermite(h, y0, yd0, y1, yd1, te)
+        cs[CS_YMAX] = max(cs[CS_YMAX], ye)
+        cs[CS_YMIN] = min(cs[CS_YMIN], ye)
+    cs[CS_YMAX] = max(cs[CS_YMAX], y1)
+    cs[CS_YMIN] = min(cs[CS_YMIN], y1)
+    if y0 < 0.0 and y1 >= 0.0:
+        tu = hermite_root(h, y0, yd0, y1, yd1) if y1 > 0.0 else h
+        if n_cyc < cyc.shape[0]:
+            cyc[n_cyc, CYC_T] = t + tu
+            cyc[n_cyc, CYC_YMAX] = cs[CS_YMAX]
+            cyc[n_cyc, CYC_YMIN] = cs[CS_YMIN]
+            for a in range(n_acc):
+                val, _dd = hermite(
+                    h, x[base + a], k1[base + a], xn[base + a], k1n[base + a], tu
+                )
+                cyc[n_cyc, 3 + a] = val
+            for p in range(npair):
+                cyc[n_cyc, 3 + n_acc + p] = nsw[p]
+            if n_cyc >= 2:
+                _tests(cyc, n_cyc, npair, cs, opts)
+            n_cyc += 1
+        cs[CS_YMAX] = -1e300
+        cs[CS_YMIN] = 1e300
+    return n_cyc

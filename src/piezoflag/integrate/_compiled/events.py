@@ -1,0 +1,251 @@
+"""Events of the circuits inside a step: location and application.
+
+Each pair's circuit is read only from its packed automaton
+(:mod:`piezoflag.circuits.hybrid`) and the switching law only from
+:mod:`piezoflag.circuits.switching`, so a new circuit needs no change here.
+
+Candidates inside (t, t + h], per pair:
+
+* kind 3: a ``GUARD_RETURN`` guard of the current mode (a·w leaves zero, then
+  returns to it), located by cubic Hermite interpolation;
+* kind 2: a switch scheduled by the detection delay;
+* kind 1: an extremum of the trigger signal (zero of g_p or of dv_p/dt),
+  located by Hermite and accepted by the switching law.
+
+The loop splits the step at the earliest candidate, then :func:`apply_events`
+takes the transitions due there (diffrax's ``made_jump``: the derivative is
+recomputed after the jump).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from piezoflag._jit import jit
+from piezoflag.circuits.hybrid import (
+    C_DELAY,
+    C_FLOW,
+    C_HYST,
+    C_LOCK,
+    C_NTRANS,
+    C_SWITCHED,
+    C_TRANS,
+    C_TRIG,
+    GUARD_RETURN,
+    GUARD_TRIGGER,
+    T_GUARD,
+    T_LEN,
+    T_SIGNAL,
+    T_SOURCE,
+    T_TARGET,
+    jump,
+)
+from piezoflag.circuits.switching import SW_SCHED, accept_extremum, commit_extremum
+from piezoflag.integrate._compiled.hermite import hermite, hermite_root
+from piezoflag.model.layout import L_HARV, L_J, L_SWITCH, L_V
+
+__all__ = [
+    "EV_CLOSE_END",
+    "EV_JUMP",
+    "PR_LEN",
+    "apply_events",
+    "find_events",
+    "new_pair_state",
+]
+
+# Per-pair runtime columns: guard arming sign, switch count, v and E_switch at
+# the last departure from mode 0, then the candidate event of this step.
+PR_SIGN, PR_NSW, PR_VENTER, PR_EENTER = 0, 1, 2, 3
+CAND_T, CAND_KIND, CAND_TYP, CAND_VAL, CAND_TRANS = 4, 5, 6, 7, 8
+PR_LEN = 9
+
+# Switch-log kinds: an ideal jump (mode 0 → 0), the end of an excursion.
+EV_JUMP, EV_CLOSE_END = 0, 2
+
+
+def new_pair_state(n_pairs: int) -> np.ndarray:
+    """Per-pair runtime state, shape (max(P, 1), PR_LEN)."""
+    return np.zeros((max(n_pairs, 1), PR_LEN))
+
+
+@jit
+def _signal(row: Any, o: int, v: float, j: float, g: float) -> float:  # pragma: no cover
+    """a·(v, j, g, 1) for the guard of the transition at offset ``o``."""
+    a = o + T_SIGNAL
+    return row[a] * v + row[a + 1] * j + row[a + 2] * g + row[a + 3]
+
+
+@jit
+def _return_candidate(
+    p: int, h: float, x: Any, xn: Any, k1: Any, k1n: Any, aux: Any, auxn: Any,
+    md: int, pr: Any, model: Any,
+) -> bool:  # pragma: no cover - compiled
+    """Look for the ``GUARD_RETURN`` guard of mode ``md``; True if the mode has one."""
+    row = model.circuits[p]
+    npair = model.circuits.shape[0]
+    iv = model.layout[L_V] + p
+    ij = model.layout[L_J] + p
+    for k in range(int(row[C_NTRANS])):
+        o = C_TRANS + k * T_LEN
+        if int(row[o + T_SOURCE]) != md or int(row[o + T_GUARD]) != GUARD_RETURN:
+            continue
+        sn = _signal(row, o, xn[iv], xn[ij], auxn[p])
+        if pr[p, PR_SIGN] == 0.0:
+            if sn != 0.0:
+                pr[p, PR_SIGN] = 1.0 if sn > 0 else -1.0
+        elif sn * pr[p, PR_SIGN] <= 0.0:
+            so = _signal(row, o, x[iv], x[ij], aux[p])
+            a = o + T_SIGNAL
+            dso = row[a] * k1[iv] + row[a + 1] * k1[ij] + row[a + 2] * aux[npair + p]
+            dsn = row[a] * k1n[iv] + row[a + 1] * k1n[ij] + row[a + 2] * auxn[npair + p]
+            pr[p, CAND_T] = hermite_root(h, so, dso, sn, dsn)
+            pr[p, CAND_KIND] = 3
+            pr[p, CAND_TRANS] = k
+        return True
+    return False
+
+
+@jit
+def _trigger_candidate(
+    p: int, t: float, h: float, x: Any, xn: Any, k1: Any, k1n: Any, aux: Any,
+    auxn: Any, pr: Any, sw: Any, model: Any,
+) -> None:  # pragma: no cover - compiled
+    """An extremum of the trigger signal inside the step, if the law accepts it."""
+    row = model.circuits[p]
+    npair = model.circuits.shape[0]
+    iv = model.layout[L_V] + p
+    ij = model.layout[L_J] + p
+    theta = row[C_TRIG] < 0.5
+    if theta:  # extremum of Δθ_p: zero of g_p, slope ġ_p
+        s0 = aux[p]
+        d0 = aux[npair + p]
+        s1 = auxn[p]
+        d1 = auxn[npair + p]
+    else:  # extremum of v_p: zero of dv_p/dt, slope from the mode-0 flow
+        o = C_FLOW
+        s0 = k1[iv]
+        s1 = k1n[iv]
+        d0 = row[o] * s0 + row[o + 1] * k1[ij] + row[o + 2] * aux[npair + p]
+        d1 = row[o] * s1 + row[o + 1] * k1n[ij] + row[o + 2] * auxn[npair + p]
+    if s0 * s1 < 0.0 or (s1 == 0.0 and s0 != 0.0):
+        typ = 1.0 if s0 > 0.0 else -1.0  # +1 maximum, −1 minimum
+        tau = hermite_root(h, s0, d0, s1, d1) if s1 != 0.0 else h
+        # the signal's value at the extremum, by Hermite on (value, derivative)
+        if theta:
+            val, _dd = hermite(h, aux[2 * npair + p], s0, auxn[2 * npair + p], s1, tau)
+        else:
+            val, _dd = hermite(h, x[iv], s0, xn[iv], s1, tau)
+        if accept_extremum(sw, p, t + tau, typ, val, row[C_LOCK], row[C_HYST]):
+            pr[p, CAND_T] = tau
+            pr[p, CAND_KIND] = 1
+            pr[p, CAND_TYP] = typ
+            pr[p, CAND_VAL] = val
+
+
+@jit
+def find_events(
+    t: float, h: float, x: Any, xn: Any, k1: Any, k1n: Any, aux: Any, auxn: Any,
+    mode: Any, pr: Any, sw: Any, model: Any,
+) -> float:  # pragma: no cover - compiled
+    """The earliest event time τ in (0, h] of any pair, or h + 1 if none."""
+    t_ev = h + 1.0
+    for p in range(model.circuits.shape[0]):
+        row = model.circuits[p]
+        pr[p, CAND_KIND] = 0
+        md = mode[p]
+        found = _return_candidate(p, h, x, xn, k1, k1n, aux, auxn, md, pr, model)
+        if not found and md == 0 and row[C_SWITCHED] > 0.5:
+            if sw[p, SW_SCHED] <= t + h:  # a scheduled (delayed) switch
+                pr[p, CAND_T] = max(sw[p, SW_SCHED] - t, 0.0)
+                pr[p, CAND_KIND] = 2
+            else:
+                _trigger_candidate(p, t, h, x, xn, k1, k1n, aux, auxn, pr, sw, model)
+        if pr[p, CAND_KIND] != 0 and pr[p, CAND_T] < t_ev:
+            t_ev = pr[p, CAND_T]
+    return t_ev
+
+
+@jit
+def _take(
+    p: int, k: int, t: float, xn: Any, mode: Any, pr: Any, model: Any, ev: Any,
+    n_ev: int,
+) -> int:  # pragma: no cover - compiled
+    """Apply transition ``k`` of pair ``p`` to ``xn`` at time ``t``; log it."""
+    row = model.circuits[p]
+    lay = model.layout
+    o = C_TRANS + k * T_LEN
+    src = int(row[o + T_SOURCE])
+    tgt = int(row[o + T_TARGET])
+    iv = lay[L_V] + p
+    ij = lay[L_J] + p
+    isw = lay[L_SWITCH] + p
+    vb = xn[iv]
+    vn, jn, loss, harv = jump(row, k, vb, xn[ij])
+    xn[iv] = vn
+    xn[ij] = jn
+    xn[isw] += loss
+    xn[lay[L_HARV] + p] += harv
+    mode[p] = tgt
+    if tgt != src:
+        pr[p, PR_SIGN] = 0.0
+    if tgt == 0:
+        row_ev = n_ev < ev.shape[0]
+        if row_ev:
+            ev[n_ev, 0] = t
+            ev[n_ev, 1] = p
+            if src == 0:
+                ev[n_ev, 2] = vb
+                ev[n_ev, 3] = xn[iv]
+                ev[n_ev, 4] = loss
+                ev[n_ev, 5] = EV_JUMP
+            else:
+                ev[n_ev, 2] = pr[p, PR_VENTER]
+                ev[n_ev, 3] = xn[iv]
+                ev[n_ev, 4] = xn[isw] - pr[p, PR_EENTER]
+                ev[n_ev, 5] = EV_CLOSE_END
+        n_ev += 1
+    elif src == 0:
+        pr[p, PR_VENTER] = xn[iv]
+        pr[p, PR_EENTER] = xn[isw]
+    return n_ev
+
+
+@jit
+def _trigger_transition(row: Any, md: int) -> int:  # pragma: no cover - compiled
+    """Index of the ``GUARD_TRIGGER`` transition out of mode ``md`` (−1 if none)."""
+    for k in range(int(row[C_NTRANS])):
+        o = C_TRANS + k * T_LEN
+        if int(row[o + T_SOURCE]) == md and int(row[o + T_GUARD]) == GUARD_TRIGGER:
+            return k
+    return -1
+
+
+@jit
+def apply_events(
+    t: float, t_ev: float, dt: float, xn: Any, mode: Any, pr: Any, sw: Any,
+    model: Any, ev: Any, n_ev: int,
+) -> int:  # pragma: no cover - compiled
+    """Take every candidate due at τ = ``t_ev``; returns the new event count."""
+    tnow = t + t_ev
+    for p in range(model.circuits.shape[0]):
+        kind = int(pr[p, CAND_KIND])
+        if kind == 0 or pr[p, CAND_T] > t_ev + 1e-13 * dt:
+            continue
+        row = model.circuits[p]
+        if kind == 3:
+            n_ev = _take(p, int(pr[p, CAND_TRANS]), tnow, xn, mode, pr, model, ev, n_ev)
+            continue
+        if kind == 1:
+            # commit the accepted extremum (alternation/hysteresis memory)
+            commit_extremum(sw, p, tnow, pr[p, CAND_TYP], pr[p, CAND_VAL])
+            if row[C_DELAY] > 0.0:
+                sw[p, SW_SCHED] = tnow + row[C_DELAY]
+                continue
+        sw[p, SW_SCHED] = np.inf
+        pr[p, PR_NSW] += 1.0
+        k = _trigger_transition(row, mode[p])
+        if k >= 0:
+            n_ev = _take(p, k, tnow, xn, mode, pr, model, ev, n_ev)
+    return n_ev
