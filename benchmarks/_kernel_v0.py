@@ -11,12 +11,7 @@ import math
 import numpy as np
 from numba import njit
 
-from piezoflag.integrate.kernels import _KC
-from piezoflag.integrate.kernels import _BETA
-from piezoflag.integrate.kernels import _GAM
-from piezoflag.integrate.kernels import _ZETA
-from piezoflag.integrate.kernels import _ELL
-from piezoflag.integrate.kernels import _solve_inplace
+from _kernel_v1 import _BETA, _ELL, _GAM, _KC, _ZETA, _solve_inplace
 
 
 @njit(cache=True)

@@ -11,7 +11,6 @@ import numpy as np
 import pytest
 from _common import flag_with, pairs
 
-from piezoflag.integrate import kernels
 from piezoflag.integrate.simulate import simulate
 from piezoflag.model.system import FlagSystem
 from piezoflag.params.options import SolverOptions
@@ -26,7 +25,7 @@ def system(request: pytest.FixtureRequest) -> FlagSystem:
 def test_rhs_numba(benchmark, system: FlagSystem) -> None:
     """Compiled RHS (includes the Python call overhead of ``eval_rhs``)."""
     x = 0.1 * np.random.default_rng(0).standard_normal(system.n_state)
-    dx, _ = benchmark(kernels.eval_rhs, system, x)
+    dx, _ = benchmark(system.compiled_rhs, x)
     ref = system.rhs(0.0, x)
     benchmark.extra_info["max_rel_diff_vs_numpy"] = float(
         np.max(np.abs(dx - ref)) / np.max(np.abs(ref))

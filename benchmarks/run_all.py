@@ -37,11 +37,13 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 import _common as C
 from _kernel_v0 import deriv_v0
+from _kernel_v1 import deriv as deriv_v1
+from _kernel_v1 import old_kernel_arrays
 from baseline_scipy import baseline_points, subset
 from numba import njit
 
 from piezoflag.analysis.limit_cycle import limit_cycle
-from piezoflag.integrate import kernels
+from piezoflag.model.rhs import deriv, make_work
 from piezoflag.model.system import FlagSystem
 from piezoflag.params.options import SolverOptions
 
@@ -67,6 +69,8 @@ def verdict(name: str, ok: bool, detail: str) -> None:
 
 
 def _loop_factory(fun):
+    """A compiled loop of n calls of an old-signature RHS (17 positional args)."""
+
     @njit
     def loop(
         n, x, closed, dx, aux, sc, phi, dphi, ddphi, w, Phi, B, Cm, lam4, es, ec, pp, wk
@@ -99,11 +103,23 @@ def _loop_factory(fun):
     return loop
 
 
+@njit
+def _loop_packed(n, x, mode, dx, aux, model, wk):
+    """A compiled loop of n calls of the refactored RHS (one packed model)."""
+    s = 0.0
+    for _ in range(n):
+        x[0] += 1e-13  # defeat hoisting
+        deriv(x, mode, dx, aux, model, wk)
+        s += dx[0]
+    return s
+
+
 def bench_rhs() -> None:
-    """One RHS evaluation: compiled (current and first version) vs NumPy."""
+    """One RHS evaluation: compiled now, before the refactor (#9) and first
+    version (#5), against NumPy, side by side in one run."""
     section("RHS evaluation (SSHI pair, random states; best of 5)")
-    loop_new = _loop_factory(kernels.deriv)
-    loop_old = _loop_factory(deriv_v0)
+    loop_v1 = _loop_factory(deriv_v1)
+    loop_v0 = _loop_factory(deriv_v0)
     rng = np.random.default_rng(0)
     rows = []
     for n_modes, nq in ((8, None), (10, None), (10, 60)):
@@ -111,18 +127,28 @@ def bench_rhs() -> None:
         b = sysm.basis
         x = 0.1 * rng.standard_normal(sysm.n_state)
         nqq = b.w.size
-        common = sysm.kernel_arrays()
+        common = old_kernel_arrays(sysm)
         cl = np.zeros(1, np.bool_)
-        w_new = kernels.make_work(n_modes, nqq, 1, b.end_slopes.shape[0])
+        w_new = make_work(n_modes, nqq, 1, b.end_slopes.shape[0])
         w_old = np.zeros((9 + 4 * n_modes + 2, max(nqq, 4 * n_modes + 3)))
         times = {}
+        reps = 2000
+        packed = (
+            x.copy(),
+            np.zeros(1, np.int64),
+            np.zeros(sysm.n_state),
+            np.zeros(3),
+            sysm.kernel_model(),
+            w_new,
+        )
+        _loop_packed(10, *packed)
+        times["numba"] = C.best_of(lambda a=packed, r=reps: _loop_packed(r, *a)) / reps
         for name, loop, wk in (
-            ("numba", loop_new, w_new),
-            ("numba_v0", loop_old, w_old),
+            ("numba_v1", loop_v1, w_new),
+            ("numba_v0", loop_v0, w_old),
         ):
             args = (x.copy(), cl, np.zeros(sysm.n_state), np.zeros(3), *common, wk)
             loop(10, *args)
-            reps = 2000
             times[name] = C.best_of(lambda a=args, lp=loop, r=reps: lp(r, *a)) / reps
         times["numpy"] = (
             C.best_of(lambda s=sysm, xx=x: [s.rhs(0.0, xx) for _ in range(50)]) / 50
@@ -131,7 +157,7 @@ def bench_rhs() -> None:
         for _ in range(20):
             xr = 0.2 * rng.standard_normal(sysm.n_state)
             ref = sysm.rhs(0.0, xr)
-            got, _aux = kernels.eval_rhs(sysm, xr)
+            got, _aux = sysm.compiled_rhs(xr)
             errs.append(np.max(np.abs(got - ref)) / np.max(np.abs(ref)))
         fl = C.rhs_flops(n_modes, nqq)
         row = {
@@ -139,6 +165,7 @@ def bench_rhs() -> None:
             "n_quad": nqq,
             "numba_us": times["numba"] * 1e6,
             "numba_v0_us": times["numba_v0"] * 1e6,
+            "numba_v1_us": times["numba_v1"] * 1e6,
             "numpy_us": times["numpy"] * 1e6,
             "max_rel_diff": float(max(errs)),
             "flops": fl,
@@ -147,7 +174,9 @@ def bench_rhs() -> None:
         rows.append(row)
         print(
             f"N={n_modes:2d} n_q={nqq:3d}: numba {row['numba_us']:6.2f} us "
-            f"(first kernel {row['numba_v0_us']:6.2f} us, x{row['numba_v0_us'] / row['numba_us']:.2f})"
+            f"(before the refactor {row['numba_v1_us']:6.2f} us, "
+            f"ratio now/before {row['numba_us'] / row['numba_v1_us']:.3f}; "
+            f"first kernel {row['numba_v0_us']:6.2f} us, x{row['numba_v0_us'] / row['numba_us']:.2f})"
             f"  numpy {row['numpy_us']:7.1f} us (x{row['numpy_us'] / row['numba_us']:.0f})"
             f"  |numba-numpy|/|rhs| {row['max_rel_diff']:.1e}"
             f"  {fl / 1e3:.0f} kflop -> {row['gflops']:.1f} GFlop/s",

@@ -255,22 +255,14 @@ def flow(
 def quadratic(
     row: FloatArray, offset: int, mode: int, v: float, j: float, g: float
 ) -> float:  # pragma: no cover - compiled
-    """wᵀ Q w for the (4, 4) form of ``mode`` stored at ``offset``."""
+    """wᵀ Q w for the (4, 4) form of ``mode`` stored at ``offset`` (straight-line:
+    no branches in the right-hand side's inner loop)."""
     o = offset + mode * N_W * N_W
-    w0, w1, w2, w3 = v, j, g, 1.0
-    s = 0.0
-    for a in range(N_W):
-        wa = w0 if a == 0 else (w1 if a == 1 else (w2 if a == 2 else w3))
-        if wa == 0.0:
-            continue
-        r = 0.0
-        for b in range(N_W):
-            q = row[o + a * N_W + b]
-            if q != 0.0:
-                wb = w0 if b == 0 else (w1 if b == 1 else (w2 if b == 2 else w3))
-                r += q * wb
-        s += wa * r
-    return s
+    r0 = row[o] * v + row[o + 1] * j + row[o + 2] * g + row[o + 3]
+    r1 = row[o + 4] * v + row[o + 5] * j + row[o + 6] * g + row[o + 7]
+    r2 = row[o + 8] * v + row[o + 9] * j + row[o + 10] * g + row[o + 11]
+    r3 = row[o + 12] * v + row[o + 13] * j + row[o + 14] * g + row[o + 15]
+    return v * r0 + j * r1 + g * r2 + r3
 
 
 @jit

@@ -1,415 +1,223 @@
-"""Propagators of the prescribed-motion circuits (internal to :mod:`prescribed`).
+"""What the prescribed-motion propagators share (internal to :mod:`.prescribed`).
 
-The exact propagator for a sine motion (the linear circuit ODE solved in
-closed form on each segment between switches, with every energy integral as
-an exact sum of exponential integrals), the DOP853 propagator for sampled
-records, and the trigger/cycle-boundary filters. Equations and energy
-identity: see the :mod:`piezoflag.prescribed` module docstring.
+A circuit is read only through its :class:`~piezoflag.circuits.hybrid.HybridCircuit`:
+in mode m, with w = (v, j, g, 1) and g = dθ/dt of the prescribed motion,
+
+    dz/dt = F[m] w = A z + b g + c,   A = F[m][:, :2], b = F[m][:, 2], c = F[m][:, 3].
+
+:class:`ModeSystem` holds one mode's linear system restricted to its *active*
+states (a state whose row of A, b and c is zero is constant during the flow:
+the j of a one-state circuit, or the switch current of an open switch).
+
+The switching law is the one of :mod:`piezoflag.circuits.switching`
+(:class:`LawState` wraps its state row, its accept/commit calls and the delay
+schedule); the cycle boundaries of a record follow the same law.
+
+Names: ``t`` time, ``z`` the state (v, j), ``tau`` time since a segment start.
 """
 
 from __future__ import annotations
 
 import itertools
 import math
+from collections.abc import Callable, Iterator
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.integrate import solve_ivp
-from scipy.optimize import brentq
 
+from piezoflag.circuits.hybrid import (
+    GUARD_RETURN,
+    GUARD_TRIGGER,
+    HybridCircuit,
+    SwitchLaw,
+)
 from piezoflag.circuits.motion import SampledMotion, SineMotion
-from piezoflag.circuits.sshi_rlc import SSHIRLCCircuit
+from piezoflag.circuits.switching import (
+    SW_SCHED,
+    accept_extremum,
+    commit_extremum,
+    new_state,
+)
+
+__all__ = [
+    "LawState",
+    "ModeSystem",
+    "Peak",
+    "Segment",
+    "accepted_extrema",
+    "cycle_boundaries",
+    "has_second_state",
+    "trigger_transition",
+]
 
 Motion = SineMotion | SampledMotion
+Peak = Callable[[float, float, float], bool]  # accept(t, typ, val) of the law
 _F = NDArray[np.float64]
 
 
-# ---------------------------------------------------------------------------
-# Exact propagator: sums of complex exponentials
-# ---------------------------------------------------------------------------
-
-
-def _phi1(w: NDArray[np.complex128]) -> NDArray[np.complex128]:
-    """(e^w − 1)/w, accurate near w = 0."""
-    w = np.asarray(w, dtype=complex)
-    out = np.empty_like(w)
-    small = np.abs(w) < 0.1
-    ws = w[small]
-    s = np.zeros_like(ws)
-    term = np.ones_like(ws)
-    for n in range(16):
-        s += term
-        term = term * ws / (n + 2)
-    out[small] = s
-    wl = w[~small]
-    out[~small] = (np.exp(wl) - 1.0) / wl
-    return out
-
-
-class _ExpSum:
-    """Real function f(τ) = Re Σ a_m e^{z_m τ} (conjugate pairs included)."""
-
-    __slots__ = ("a", "z")
-
-    def __init__(self, a: Any, z: Any) -> None:
-        self.a = np.asarray(a, dtype=complex)
-        self.z = np.asarray(z, dtype=complex)
-
-    def __call__(self, tau: Any) -> Any:
-        tau = np.asarray(tau, dtype=float)
-        return np.real(np.exp(np.multiply.outer(tau, self.z)) @ self.a)
-
-    def deriv(self) -> _ExpSum:
-        return _ExpSum(self.a * self.z, self.z)
-
-    def int_prod(self, other: _ExpSum, h: float) -> float:
-        """∫_0^h f g dτ, exactly (up to rounding)."""
-        zz = np.add.outer(self.z, other.z)
-        aa = np.multiply.outer(self.a, other.a)
-        return float(np.real(np.sum(aa * h * _phi1(zz * h))))
-
-
-def _bracket_roots(f: Any, grid: _F) -> list[tuple[float, float, float, float]]:
-    vals = f(grid)
-    out = []
-    for i in range(1, grid.size):
-        if vals[i - 1] == 0.0 and i > 1:
-            continue
-        if vals[i - 1] * vals[i] < 0.0 or (vals[i] == 0.0 and vals[i - 1] != 0.0):
-            out.append((grid[i - 1], grid[i], vals[i - 1], vals[i]))
-    return out
-
-
 class Segment:
-    """Solution on [t0, t_end] with energies (from t0) and a sampler."""
+    """Solution on [t0, t_end] in one mode, with energies (from t0) and a sampler.
+
+    ``reason`` is ``"limit"`` (reached ``t_lim``), ``"peak"`` (an extremum of v
+    the switching law accepts: ``peak`` = (type, value)), ``"return"`` (the
+    mode's ``GUARD_RETURN`` signal came back to zero) or ``"forced"`` (no
+    return within the search span: the mode is left by force).
+    """
 
     __slots__ = (
         "e_harv",
         "e_in",
         "e_loss",
-        "j_end",
+        "peak",
         "reason",
         "sample",
         "t0",
         "t_end",
-        "v_end",
+        "z_end",
     )
 
     def __init__(self, **kw: Any) -> None:
+        self.peak: tuple[float, float] | None = None
         for k, val in kw.items():
             setattr(self, k, val)
 
 
-class Propagator:
-    """Shared constants of one run."""
+class ModeSystem:
+    """Mode ``m`` of ``circuit`` as dz/dt = A z + b g + c on its active states.
 
-    def __init__(
-        self,
-        circuit: Any,
-        motion: Motion,
-        u_star: float,
-        ell: float,
-        rtol: float,
-        atol: float,
-    ) -> None:
-        self.motion = motion
-        self.beta = circuit.beta
-        self.alpha = circuit.alpha
-        self.k = circuit.alpha / (u_star * ell)
-        self.u_star = u_star
-        self.ell = ell
-        self.resolved = isinstance(circuit, SSHIRLCCircuit)
-        self.big_gamma = circuit.gamma if self.resolved else math.inf
-        self.zeta = circuit.zeta if self.resolved else 0.0
-        self.rtol = rtol
-        self.atol = atol
-        self.lockout = getattr(circuit, "lockout", 0.0)
+    Attributes
+    ----------
+    act, frozen
+        Indices (into z) of the active states and of the constant ones.
+    a, b, c, a_frozen
+        A, b, c restricted to ``act``; A[act, frozen] (the constant states
+        feed the active ones as a constant input).
+    lam
+        Eigenvalues of ``a``.
+    flow, harvest, loss
+        F[m] (2, 4), H[m] and L[m] (4, 4).
+    ret
+        Index of the mode's ``GUARD_RETURN`` transition, or ``None``.
+    signal
+        Its guard signal a (4,), or ``None``.
+    """
 
-    # -- exact (sine) ------------------------------------------------------
-    def _drive(self, t0: float) -> complex:
-        m = self.motion
-        return m.theta0 * m.omega * np.exp(1j * (m.omega * t0 + m.phase))
+    def __init__(self, circuit: HybridCircuit, m: int) -> None:
+        f = np.asarray(circuit.flow[m], dtype=np.float64)
+        a, b, c = f[:, :2], f[:, 2], f[:, 3]
+        still = [i for i in range(2) if not (a[i].any() or b[i] or c[i])]
+        self.frozen = still
+        self.act = [i for i in range(2) if i not in still]
+        self.a = a[np.ix_(self.act, self.act)]
+        self.b = b[self.act]
+        self.c = c[self.act]
+        self.a_frozen = a[np.ix_(self.act, still)]
+        self.lam = np.linalg.eigvals(self.a) if self.act else np.empty(0, complex)
+        self.flow = f
+        self.harvest = np.asarray(circuit.harvest[m], dtype=np.float64)
+        self.loss = np.asarray(circuit.loss[m], dtype=np.float64)
+        self.ret: int | None = None
+        self.signal: _F | None = None
+        for k, tr in enumerate(circuit.transitions):
+            if tr.source == m and tr.guard == GUARD_RETURN:
+                self.ret, self.signal = k, np.asarray(tr.signal, dtype=np.float64)
+                break
 
-    def exact_open(
-        self, t0: float, v0: float, t_lim: float, peak: tuple[int, float] | None
-    ) -> Segment:
-        m, b = self.motion, self.beta
-        w = m.omega
-        d = self._drive(t0)
-        cf = -self.k * d / (1j * w + 1.0 / b)  # forced response at τ = 0
-        v = _ExpSum(
-            [cf / 2, np.conj(cf) / 2, v0 - cf.real], [1j * w, -1j * w, -1.0 / b]
-        )
-        thd = _ExpSum([d / 2, np.conj(d) / 2], [1j * w, -1j * w])
-        h = t_lim - t0
-        reason = "limit"
-        if peak is not None:
-            tau = self._exact_peak(v, h, t0, peak)
-            if tau is not None:
-                h, reason = tau, "peak"
-        return self._exact_segment(t0, h, reason, v, None, thd)
+    def c_eff(self, z0: _F) -> _F:
+        """c plus the constant input of the frozen states."""
+        return self.c + self.a_frozen @ z0[self.frozen]
 
-    def _exact_peak(
-        self, v: _ExpSum, h: float, t0: float, peak: tuple[int, float]
-    ) -> float | None:
-        s_req, t_earliest = peak
-        dv = v.deriv()
-        if not math.isfinite(h):
-            raise RuntimeError("unbounded open segment")  # pragma: no cover
-        dx = min(self.motion.period / 256, self.beta / 4)
-        n = int(min(max(64, math.ceil(h / dx)), 20000))
-        grid = np.linspace(0.0, h, n + 1)
-        for a, c, fa, fc in _bracket_roots(dv, grid):
-            r = (
-                c
-                if fc == 0.0
-                else brentq(dv, a, c, xtol=1e-15 * max(1.0, c), rtol=1e-15)
+    def time_scale(self) -> float:
+        """Shortest decay/oscillation time 1/max|λ| of the mode (inf if none)."""
+        big = float(np.max(np.abs(self.lam))) if self.lam.size else 0.0
+        return 1.0 / big if big > 0.0 else math.inf
+
+    def return_span(self) -> float:
+        """How long to look for the return of the guard signal: 1.5 damped
+        periods, or 20 time constants for a non-oscillating mode."""
+        wd = float(np.max(np.abs(self.lam.imag))) if self.lam.size else 0.0
+        if wd > 0.0:
+            return 3.0 * math.pi / wd
+        re = np.abs(self.lam.real)
+        re = re[re > 0.0]
+        return 20.0 / float(np.min(re)) if re.size else math.inf
+
+
+def trigger_transition(circuit: HybridCircuit) -> int | None:
+    """Index of the ``GUARD_TRIGGER`` transition out of mode 0 (None if none)."""
+    for k, tr in enumerate(circuit.transitions):
+        if tr.source == 0 and tr.guard == GUARD_TRIGGER:
+            return k
+    return None
+
+
+def has_second_state(circuit: HybridCircuit) -> bool:
+    """Whether j ever moves (a flow row or column of j is non-zero)."""
+    f = np.asarray(circuit.flow)
+    return bool(np.any(f[:, 1, :] != 0.0) or np.any(f[:, 0, 1] != 0.0))
+
+
+class LawState:
+    """One pair's state of the switching law (:mod:`.switching`), with its
+    delay schedule (column ``SW_SCHED``)."""
+
+    def __init__(self, law: SwitchLaw | None) -> None:
+        self.law = law if law is not None else SwitchLaw()
+        self.state = new_state(1)
+
+    def accept(self, t: float, typ: float, val: float) -> bool:
+        """Whether the law accepts an extremum (type ±1, value) at ``t``."""
+        law = self.law
+        return bool(
+            accept_extremum(
+                self.state, 0, float(t), float(typ), float(val),
+                law.lockout, law.hysteresis,
             )
-            s = 1 if v(r) > 0 else -1
-            is_max = fa > 0.0 > fc or (fc == 0.0 and fa > 0)
-            if (is_max and s > 0) or (not is_max and s < 0):
-                if (s_req == 0 or s == s_req) and t0 + r >= t_earliest and r > 0:
-                    return float(r)
-        return None
+        )  # fmt: skip
 
-    def exact_closed(self, t0: float, v0: float, j0: float, t_lim: float) -> Segment:
-        m, b, g, z = self.motion, self.beta, self.big_gamma, self.zeta
-        w = m.omega
-        a_mat = np.array([[-1.0 / b, -1.0], [g * g, -2.0 * z * g]])
-        d = self._drive(t0)
-        cf = np.linalg.solve(1j * w * np.eye(2) - a_mat, np.array([-self.k * d, 0.0]))
-        lam, p = np.linalg.eig(a_mat.astype(complex))
-        c = np.linalg.solve(p, np.array([v0, j0]) - cf.real)
-        zs = [1j * w, -1j * w, lam[0], lam[1]]
-        v = _ExpSum([cf[0] / 2, np.conj(cf[0]) / 2, c[0] * p[0, 0], c[1] * p[0, 1]], zs)
-        jj = _ExpSum(
-            [cf[1] / 2, np.conj(cf[1]) / 2, c[0] * p[1, 0], c[1] * p[1, 1]], zs
-        )
-        thd = _ExpSum([d / 2, np.conj(d) / 2], [1j * w, -1j * w])
-        # first return of j to zero
-        wd = float(np.max(np.abs(lam.imag)))
-        span = 3.0 * math.pi / wd if wd > 0 else 20.0 / float(np.min(np.abs(lam.real)))
-        h_lim = t_lim - t0
-        h_search = min(span, h_lim)
-        # start just after τ = 0 when j0 = 0, so a rounding-level j(0) is ignored
-        grid = np.linspace(0.0 if j0 != 0.0 else h_search * 5e-5, h_search, 193)
-        ref = j0 if j0 != 0.0 else jj.deriv()(0.0)
-        h, reason = h_lim, "limit"
-        for a, cc, _fa, fc in _bracket_roots(lambda s: ref * jj(s), grid):
-            r = (
-                cc
-                if fc == 0.0
-                else brentq(jj, a, cc, xtol=1e-15 * max(1.0, cc), rtol=1e-15)
-            )
-            h, reason = float(r), "opened"
-            break
-        else:
-            if span < h_lim:  # no current zero: open by force (energy dropped)
-                h, reason = span, "forced"
-        return self._exact_segment(t0, h, reason, v, jj, thd)
+    def commit(self, t: float, typ: float, val: float) -> None:
+        """Record an accepted extremum and schedule its switch ``delay`` later."""
+        commit_extremum(self.state, 0, float(t), float(typ), float(val))
+        self.state[0, SW_SCHED] = float(t) + self.law.delay
 
-    def _exact_segment(
-        self,
-        t0: float,
-        h: float,
-        reason: str,
-        v: _ExpSum,
-        jj: _ExpSum | None,
-        thd: _ExpSum,
-    ) -> Segment:
-        e_h = self.ell / self.beta * v.int_prod(v, h)
-        e_in = -(self.alpha / self.u_star) * thd.int_prod(v, h)
-        e_l = (
-            0.0
-            if jj is None
-            else self.ell * 2 * self.zeta / self.big_gamma * jj.int_prod(jj, h)
-        )
-        j_end = 0.0 if jj is None else float(jj(h))
-        if reason == "opened":
-            j_end = 0.0
+    @property
+    def scheduled(self) -> float:
+        """Time of the pending switch (inf if none)."""
+        return float(self.state[0, SW_SCHED])
 
-        def sample(tt: _F) -> tuple[_F, _F]:
-            tau = np.asarray(tt) - t0
-            return v(tau), (np.zeros_like(tau) if jj is None else jj(tau))
-
-        return Segment(
-            t0=t0,
-            t_end=t0 + h,
-            reason=reason,
-            v_end=float(v(h)),
-            j_end=j_end,
-            e_harv=e_h,
-            e_in=e_in,
-            e_loss=e_l,
-            sample=sample,
-        )
-
-    # -- ODE (any motion) ----------------------------------------------------
-    def ode_open(
-        self, t0: float, v0: float, t_lim: float, peak: tuple[int, float] | None
-    ) -> Segment:
-        b, k, thd = self.beta, self.k, self.motion.theta_dot
-        cin, ell = -self.alpha / self.u_star, self.ell
-
-        def rhs(t: float, y: _F) -> list[float]:
-            td = float(thd(t))
-            return [-y[0] / b - k * td, ell * y[0] ** 2 / b, cin * td * y[0]]
-
-        def dv(t: float, y: _F) -> float:
-            return -y[0] / b - k * float(thd(t))
-
-        ev_max = lambda t, y: dv(t, y)  # noqa: E731
-        ev_min = lambda t, y: dv(t, y)  # noqa: E731
-        ev_max.direction, ev_min.direction = -1, 1  # type: ignore[attr-defined]
-        sol = solve_ivp(
-            rhs,
-            (t0, t_lim),
-            [v0, 0.0, 0.0],
-            method="DOP853",
-            rtol=self.rtol,
-            atol=self.atol,
-            dense_output=True,
-            events=[ev_max, ev_min] if peak is not None else None,
-        )
-        t_end, reason = t_lim, "limit"
-        if peak is not None:
-            s_req, t_earliest = peak
-            cands = sorted(
-                [(te, 1) for te in sol.t_events[0]]
-                + [(te, -1) for te in sol.t_events[1]]
-            )
-            for te, kind in cands:
-                s = 1 if sol.sol(te)[0] > 0 else -1
-                if s == kind and (s_req in (0, s)) and te >= t_earliest and te > t0:
-                    t_end, reason = float(te), "peak"
-                    break
-        y = sol.sol(t_end) if t_end != sol.t[-1] else sol.y[:, -1]
-
-        def sample(tt: _F) -> tuple[_F, _F]:
-            vv = sol.sol(np.asarray(tt))[0]
-            return vv, np.zeros_like(vv)
-
-        return Segment(
-            t0=t0,
-            t_end=t_end,
-            reason=reason,
-            v_end=float(y[0]),
-            j_end=0.0,
-            e_harv=float(y[1]),
-            e_in=float(y[2]),
-            e_loss=0.0,
-            sample=sample,
-        )
-
-    def ode_closed(self, t0: float, v0: float, j0: float, t_lim: float) -> Segment:
-        b, k, thd, g, z = (
-            self.beta,
-            self.k,
-            self.motion.theta_dot,
-            self.big_gamma,
-            self.zeta,
-        )
-        cin, ell, cl = -self.alpha / self.u_star, self.ell, self.ell * 2 * z / g
-
-        def rhs(t: float, y: _F) -> list[float]:
-            td = float(thd(t))
-            return [
-                -y[0] / b - k * td - y[1],
-                g * g * y[0] - 2 * z * g * y[1],
-                ell * y[0] ** 2 / b,
-                cin * td * y[0],
-                cl * y[1] ** 2,
-            ]
-
-        ref = j0 if j0 != 0.0 else g * g * v0
-        ev = lambda t, y: y[1]  # noqa: E731
-        ev.terminal, ev.direction = True, (-1 if ref > 0 else 1)  # type: ignore[attr-defined]
-        wd = g * math.sqrt(max(1.0 - z * z, 1e-12))
-        max_step = math.pi / wd / 16
-        sol = solve_ivp(
-            rhs,
-            (t0, t_lim),
-            [v0, j0, 0.0, 0.0, 0.0],
-            method="DOP853",
-            rtol=self.rtol,
-            atol=self.atol,
-            dense_output=True,
-            events=[ev],
-            max_step=max_step,
-        )
-        reason = "opened" if sol.status == 1 else "limit"
-        t_end = float(sol.t[-1])
-        y = sol.y[:, -1]
-
-        def sample(tt: _F) -> tuple[_F, _F]:
-            yy = sol.sol(np.asarray(tt))
-            return yy[0], yy[1]
-
-        return Segment(
-            t0=t0,
-            t_end=t_end,
-            reason=reason,
-            v_end=float(y[0]),
-            j_end=0.0 if reason == "opened" else float(y[1]),
-            e_harv=float(y[2]),
-            e_in=float(y[3]),
-            e_loss=float(y[4]),
-            sample=sample,
-        )
-
-
-# ---------------------------------------------------------------------------
-# Triggers and cycles
-# ---------------------------------------------------------------------------
+    def clear(self) -> None:
+        """The pending switch has fired."""
+        self.state[0, SW_SCHED] = math.inf
 
 
 def accepted_extrema(
-    motion: Motion, t_from: float, lockout: float, hysteresis: float
-) -> Any:
-    """Extrema of θ filtered by strict alternation, lock-out and hysteresis.
-
-    CIRCUITS.md §3.3 / MODEL.md §5.5(a): a max must follow a min; extrema
-    closer than ``lockout`` to the last accepted one, or that moved by less
-    than ``hysteresis`` × the last peak-to-peak swing, are ignored.
-    """
-    last_t, last_th, last_kind, swing = -math.inf, None, 0, None
-    lo = hi = float(motion.theta_at(t_from))
+    motion: Motion, t_from: float, law: SwitchLaw | None
+) -> Iterator[tuple[float, float, int]]:
+    """Extrema ``(t, θ, type)`` of θ at t ≥ ``t_from`` that the switching law
+    accepts when it sees every extremum (alternation, lock-out, hysteresis)."""
+    state = LawState(law)
     for t, th, kind in motion.extrema(t_from):
-        lo, hi = min(lo, th), max(hi, th)
-        if kind == last_kind or t - last_t < lockout:
-            continue
-        # before a full swing is known, compare with the range seen so far
-        ref = swing if swing is not None else hi - lo
-        if last_th is not None and abs(th - last_th) < hysteresis * ref:
-            continue
-        if last_th is not None:
-            swing = abs(th - last_th)
-        last_t, last_th, last_kind = t, th, kind
-        yield t, th, kind
+        if state.accept(t, kind, th):
+            state.commit(t, kind, th)
+            yield t, th, kind
 
 
 def cycle_boundaries(
-    motion: Motion, t0: float, delay: float, lockout: float, hysteresis: float
-) -> Any:
+    motion: Motion, t0: float, law: SwitchLaw | None
+) -> Iterator[float]:
     """Cycle boundaries: a quarter period after each maximum (+ delay).
 
     For a record, midway between each accepted maximum and the next accepted
-    minimum (same filter as the trigger, so ripple does not split cycles).
+    minimum (the switching law on θ, so ripple does not split cycles).
     """
+    delay = law.delay if law is not None else 0.0
     if isinstance(motion, SineMotion):
         t_max = next(t for t, _, kind in motion.extrema(t0) if kind == 1)
-        n = 0
-        while True:
+        for n in itertools.count():
             yield t_max + delay + motion.period * (0.25 + n)
-            n += 1
-    ext = list(accepted_extrema(motion, t0, lockout, hysteresis))
+    ext = list(accepted_extrema(motion, t0, law))
     for (ta, _, ka), (tb, _, _) in itertools.pairwise(ext):
         if ka == 1:
             yield 0.5 * (ta + tb) + delay
     yield math.inf
-
-
-# ---------------------------------------------------------------------------
-# Driver
-# ---------------------------------------------------------------------------

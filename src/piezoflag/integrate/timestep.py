@@ -38,5 +38,3 @@ def default_time_step(system: FlagSystem) -> float:
     lam_n = float(system.basis.lam[-1])
     omega_n = lam_n**2 / (f.u_star * np.sqrt(1.0 + f.added_mass))
     return float(min(dt, 0.6 * 2.8 / omega_n))
-
-

@@ -1,6 +1,6 @@
 """The plain NumPy/SciPy path (``backend="scipy"``) and the compiled RHS.
 
-The compiled right-hand side :func:`piezoflag.kernels.deriv` and the NumPy
+The compiled right-hand side :func:`piezoflag.model.rhs.deriv` and the NumPy
 reference :meth:`FlagSystem.rhs` implement the same equations (MODEL.md §5.3,
 §5.5); they must agree to round-off (tolerance 1e-10 relative to the largest
 component, i.e. far above the ~1e-15 of double-precision reassociation and far
@@ -17,11 +17,9 @@ from piezoflag.circuits.electrode import ElectrodePair
 from piezoflag.circuits.sshi import SSHICircuit
 from piezoflag.circuits.sshi_rlc import SSHIRLCCircuit
 from piezoflag.circuits.standard import StandardCircuit
-from piezoflag.integrate import kernels
 from piezoflag.integrate.simulate import simulate
 from piezoflag.integrate.solution import Solution, Status
 from piezoflag.model.system import FlagSystem
-from piezoflag.params.flag import FlagParams
 from piezoflag.params.options import SolverOptions
 
 RHS_TOL = 1e-10
@@ -60,28 +58,21 @@ def _pairs(config: str) -> tuple[ElectrodePair, ...]:
     ("nonlinear", "coupling"), [(True, "cubic"), (True, "linear"), (False, "linear")]
 )
 def test_compiled_rhs_matches_numpy(
-    config: str, nonlinear: bool, coupling: str
+    make_paper_flag, config: str, nonlinear: bool, coupling: str
 ) -> None:
-    """kernels.deriv == FlagSystem.rhs on random states, switches open and closed."""
+    """The compiled deriv == FlagSystem.rhs on random states, in every circuit mode."""
     rng = np.random.default_rng(0)
-    flag = FlagParams(
-        u_star=14.5,
-        m_star=0.67,
-        h_star=0.3,
-        n_modes=6,
-        nonlinear=nonlinear,
-        coupling=coupling,
-    )
+    flag = make_paper_flag(n_modes=6, nonlinear=nonlinear, coupling=coupling)
     sysm = FlagSystem(flag, _pairs(config))
-    is_rlc = [p.circuit.kind == "sshi-rlc" for p in sysm.pairs]
+    last_mode = [len(c.modes) - 1 for c in sysm.circuits]
     for scale in (0.05, 0.3):
         for _ in range(3):
             x = scale * rng.standard_normal(sysm.n_state)
-            for closed in ([False] * sysm.n_pairs, is_rlc):
-                ref = sysm.rhs(0.0, x, closed)
-                got, aux = kernels.eval_rhs(sysm, x, closed)
+            for mode in ([0] * sysm.n_pairs, last_mode):
+                ref = sysm.rhs(0.0, x, mode)
+                got, aux = sysm.compiled_rhs(x, mode)
                 err = np.max(np.abs(got - ref)) / np.max(np.abs(ref))
-                assert err < RHS_TOL, (config, scale, closed, err)
+                assert err < RHS_TOL, (config, scale, mode, err)
                 if sysm.n_pairs:
                     el = sysm.electrode_terms(
                         x[: flag.n_modes], x[flag.n_modes : 2 * flag.n_modes]
@@ -98,11 +89,9 @@ def _short(backend: str, **kw: object) -> SolverOptions:
 
 
 @pytest.mark.parametrize("config", ["standard", "sshi", "rlc", "two"])
-def test_scipy_solution_layout_matches_kernel(config: str) -> None:
+def test_scipy_solution_layout_matches_kernel(paper_flag_tiny, config: str) -> None:
     """Same grid, same columns of cycles and events, same status on a short run."""
-    sysm = FlagSystem(
-        FlagParams(u_star=14.5, m_star=0.67, h_star=0.3, n_modes=4), _pairs(config)
-    )
+    sysm = FlagSystem(paper_flag_tiny, _pairs(config))
     a = simulate(sysm, _short("numba"))
     b = simulate(sysm, _short("scipy", record_stride=3))
     c = simulate(sysm, _short("numba", record_stride=3))
@@ -118,9 +107,9 @@ def test_scipy_solution_layout_matches_kernel(config: str) -> None:
     np.testing.assert_allclose(b.x_end, a.x_end, rtol=0, atol=1e-6)
 
 
-def test_scipy_detects_decay() -> None:
+def test_scipy_detects_decay(make_paper_flag) -> None:
     """Below the flutter threshold the perturbation decays (both backends)."""
-    sysm = FlagSystem(FlagParams(u_star=6.0, m_star=0.67, h_star=0.3, n_modes=4))
+    sysm = FlagSystem(make_paper_flag(u_star=6.0, n_modes=4))
     opts = {"t_max": 400.0, "t_min": 10.0, "dt": 0.02}
     a = simulate(sysm, SolverOptions(**opts))
     b = simulate(sysm, SolverOptions(backend="scipy", rtol=1e-7, **opts))
@@ -131,9 +120,9 @@ def test_scipy_detects_decay() -> None:
     assert len(b.cycles) == len(a.cycles)
 
 
-def test_scipy_detects_blow_up() -> None:
+def test_scipy_detects_blow_up(paper_flag_tiny) -> None:
     """A tiny blow-up threshold is crossed by the growing oscillation."""
-    sysm = FlagSystem(FlagParams(u_star=14.5, m_star=0.67, h_star=0.3, n_modes=4))
+    sysm = FlagSystem(paper_flag_tiny)
     kw = {"t_max": 200.0, "blowup_amplitude": 0.05, "dt": 0.01}
     a = simulate(sysm, SolverOptions(**kw))
     b = simulate(sysm, SolverOptions(backend="scipy", **kw))

@@ -55,7 +55,9 @@ def new_cycle_state() -> np.ndarray:
 
 
 @jit
-def _cycle_stats(cyc: Any, k: int, npair: int) -> tuple[float, float]:  # pragma: no cover
+def _cycle_stats(
+    cyc: Any, k: int, npair: int
+) -> tuple[float, float]:  # pragma: no cover
     """A and P_e of the cycle ending at up-crossing k (k ≥ 1)."""
     T = cyc[k, 0] - cyc[k - 1, 0]
     A = cyc[k, 1] - cyc[k, 2]
@@ -66,7 +68,9 @@ def _cycle_stats(cyc: Any, k: int, npair: int) -> tuple[float, float]:  # pragma
 
 
 @jit
-def _cycles_match(cyc: Any, k: int, m: int, npair: int, tol: float) -> bool:  # pragma: no cover
+def _cycles_match(
+    cyc: Any, k: int, m: int, npair: int, tol: float
+) -> bool:  # pragma: no cover
     """Cycle k equals cycle k − m in A and P_e to relative ``tol``."""
     A1, p1 = _cycle_stats(cyc, k, npair)
     A0, p0 = _cycle_stats(cyc, k - m, npair)
@@ -76,7 +80,9 @@ def _cycles_match(cyc: Any, k: int, m: int, npair: int, tol: float) -> bool:  # 
 
 
 @jit
-def _windows_match(cyc: Any, k: int, W: int, npair: int, tol: float) -> bool:  # pragma: no cover
+def _windows_match(
+    cyc: Any, k: int, W: int, npair: int, tol: float
+) -> bool:  # pragma: no cover
     """Mean A and P_e over cycles (k−W, k] and (k−2W, k−W] agree to ``tol``."""
     a1 = 0.0
     a0 = 0.0
@@ -95,7 +101,9 @@ def _windows_match(cyc: Any, k: int, W: int, npair: int, tol: float) -> bool:  #
 
 
 @jit
-def _tests(cyc: Any, n_cyc: int, npair: int, cs: Any, opts: Any) -> None:  # pragma: no cover
+def _tests(
+    cyc: Any, n_cyc: int, npair: int, cs: Any, opts: Any
+) -> None:  # pragma: no cover
     """Saturation, decay and stationarity after cycle ``n_cyc`` was recorded."""
     A1 = cyc[n_cyc, 1] - cyc[n_cyc, 2]
     A0 = cyc[n_cyc - 1, 1] - cyc[n_cyc - 1, 2]
@@ -122,10 +130,7 @@ def _tests(cyc: Any, n_cyc: int, npair: int, cs: Any, opts: Any) -> None:  # pra
 def cycle_step(
     t: float,
     h: float,
-    x: Any,
-    xn: Any,
-    k1: Any,
-    k1n: Any,
+    sp: Any,
     nsw: Any,
     model: Any,
     cyc: Any,
@@ -135,6 +140,7 @@ def cycle_step(
 ) -> int:  # pragma: no cover - compiled
     """Track the extrema of y(1) on the step (t, t + h] and record a cycle at an
     up-crossing; returns the new number of cycles."""
+    x, xn, k1, k1n = sp.x, sp.xn, sp.k1, sp.k1n
     tip = model.tip
     nm = tip.shape[0]
     npair = model.circuits.shape[0]

@@ -19,6 +19,7 @@ recomputed after the jump).
 
 from __future__ import annotations
 
+from collections import namedtuple
 from typing import Any
 
 import numpy as np
@@ -50,6 +51,7 @@ __all__ = [
     "EV_CLOSE_END",
     "EV_JUMP",
     "PR_LEN",
+    "StepEnds",
     "apply_events",
     "find_events",
     "new_pair_state",
@@ -65,13 +67,19 @@ PR_LEN = 9
 EV_JUMP, EV_CLOSE_END = 0, 2
 
 
+#: The two ends of a step: states, derivatives and (g, ġ, Δθ) at t and t + h.
+StepEnds = namedtuple("StepEnds", "x xn k1 k1n aux auxn")
+
+
 def new_pair_state(n_pairs: int) -> np.ndarray:
     """Per-pair runtime state, shape (max(P, 1), PR_LEN)."""
     return np.zeros((max(n_pairs, 1), PR_LEN))
 
 
 @jit
-def _signal(row: Any, o: int, v: float, j: float, g: float) -> float:  # pragma: no cover
+def _signal(
+    row: Any, o: int, v: float, j: float, g: float
+) -> float:  # pragma: no cover
     """a·(v, j, g, 1) for the guard of the transition at offset ``o``."""
     a = o + T_SIGNAL
     return row[a] * v + row[a + 1] * j + row[a + 2] * g + row[a + 3]
@@ -79,10 +87,10 @@ def _signal(row: Any, o: int, v: float, j: float, g: float) -> float:  # pragma:
 
 @jit
 def _return_candidate(
-    p: int, h: float, x: Any, xn: Any, k1: Any, k1n: Any, aux: Any, auxn: Any,
-    md: int, pr: Any, model: Any,
+    p: int, h: float, sp: Any, md: int, pr: Any, model: Any
 ) -> bool:  # pragma: no cover - compiled
     """Look for the ``GUARD_RETURN`` guard of mode ``md``; True if the mode has one."""
+    x, xn, k1, k1n, aux, auxn = sp.x, sp.xn, sp.k1, sp.k1n, sp.aux, sp.auxn
     row = model.circuits[p]
     npair = model.circuits.shape[0]
     iv = model.layout[L_V] + p
@@ -109,10 +117,10 @@ def _return_candidate(
 
 @jit
 def _trigger_candidate(
-    p: int, t: float, h: float, x: Any, xn: Any, k1: Any, k1n: Any, aux: Any,
-    auxn: Any, pr: Any, sw: Any, model: Any,
+    p: int, t: float, h: float, sp: Any, pr: Any, sw: Any, model: Any
 ) -> None:  # pragma: no cover - compiled
     """An extremum of the trigger signal inside the step, if the law accepts it."""
+    x, xn, k1, k1n, aux, auxn = sp.x, sp.xn, sp.k1, sp.k1n, sp.aux, sp.auxn
     row = model.circuits[p]
     npair = model.circuits.shape[0]
     iv = model.layout[L_V] + p
@@ -146,8 +154,7 @@ def _trigger_candidate(
 
 @jit
 def find_events(
-    t: float, h: float, x: Any, xn: Any, k1: Any, k1n: Any, aux: Any, auxn: Any,
-    mode: Any, pr: Any, sw: Any, model: Any,
+    t: float, h: float, sp: Any, mode: Any, pr: Any, sw: Any, model: Any
 ) -> float:  # pragma: no cover - compiled
     """The earliest event time τ in (0, h] of any pair, or h + 1 if none."""
     t_ev = h + 1.0
@@ -155,13 +162,13 @@ def find_events(
         row = model.circuits[p]
         pr[p, CAND_KIND] = 0
         md = mode[p]
-        found = _return_candidate(p, h, x, xn, k1, k1n, aux, auxn, md, pr, model)
+        found = _return_candidate(p, h, sp, md, pr, model)
         if not found and md == 0 and row[C_SWITCHED] > 0.5:
             if sw[p, SW_SCHED] <= t + h:  # a scheduled (delayed) switch
                 pr[p, CAND_T] = max(sw[p, SW_SCHED] - t, 0.0)
                 pr[p, CAND_KIND] = 2
             else:
-                _trigger_candidate(p, t, h, x, xn, k1, k1n, aux, auxn, pr, sw, model)
+                _trigger_candidate(p, t, h, sp, pr, sw, model)
         if pr[p, CAND_KIND] != 0 and pr[p, CAND_T] < t_ev:
             t_ev = pr[p, CAND_T]
     return t_ev
@@ -169,7 +176,14 @@ def find_events(
 
 @jit
 def _take(
-    p: int, k: int, t: float, xn: Any, mode: Any, pr: Any, model: Any, ev: Any,
+    p: int,
+    k: int,
+    t: float,
+    xn: Any,
+    mode: Any,
+    pr: Any,
+    model: Any,
+    ev: Any,
     n_ev: int,
 ) -> int:  # pragma: no cover - compiled
     """Apply transition ``k`` of pair ``p`` to ``xn`` at time ``t``; log it."""
@@ -224,8 +238,16 @@ def _trigger_transition(row: Any, md: int) -> int:  # pragma: no cover - compile
 
 @jit
 def apply_events(
-    t: float, t_ev: float, dt: float, xn: Any, mode: Any, pr: Any, sw: Any,
-    model: Any, ev: Any, n_ev: int,
+    t: float,
+    t_ev: float,
+    dt: float,
+    xn: Any,
+    mode: Any,
+    pr: Any,
+    sw: Any,
+    model: Any,
+    ev: Any,
+    n_ev: int,
 ) -> int:  # pragma: no cover - compiled
     """Take every candidate due at τ = ``t_ev``; returns the new event count."""
     tnow = t + t_ev

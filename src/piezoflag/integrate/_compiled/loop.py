@@ -20,7 +20,12 @@ from piezoflag.integrate._compiled.cycles import (
     CS_STATIONARY,
     cycle_step,
 )
-from piezoflag.integrate._compiled.events import PR_NSW, apply_events, find_events
+from piezoflag.integrate._compiled.events import (
+    PR_NSW,
+    StepEnds,
+    apply_events,
+    find_events,
+)
 from piezoflag.integrate._compiled.stepper import Scratch, rk4_step
 from piezoflag.integrate.solution import (
     STATUS_BLEW_UP,
@@ -112,6 +117,7 @@ def integrate(
     k1n = np.empty(n)
     aux = np.zeros(3 * p1)
     auxn = np.zeros(3 * p1)
+    sp = StepEnds(x, xn, k1, k1n, aux, auxn)
     dt = opts.dt
     t = t0
     if not deriv(x, st.mode, k1, aux, model, work):
@@ -133,7 +139,7 @@ def integrate(
         if not deriv(xn, st.mode, k1n, auxn, model, work):
             status = STATUS_SINGULAR
             break
-        t_ev = find_events(t, h, x, xn, k1, k1n, aux, auxn, st.mode, st.pr, st.sw, model)
+        t_ev = find_events(t, h, sp, st.mode, st.pr, st.sw, model)
         if t_ev <= h:
             # split the step at the earliest event
             if t_ev > 1e-14 * h:
@@ -145,11 +151,13 @@ def integrate(
                     xn[i] = x[i]
                 t_ev = 0.0
             h = t_ev
-            n_ev = apply_events(t, t_ev, dt, xn, st.mode, st.pr, st.sw, model, out.ev, n_ev)
+            n_ev = apply_events(
+                t, t_ev, dt, xn, st.mode, st.pr, st.sw, model, out.ev, n_ev
+            )
             if not deriv(xn, st.mode, k1n, auxn, model, work):
                 status = STATUS_SINGULAR
                 break
-        n_cyc = cycle_step(t, h, x, xn, k1, k1n, nsw, model, out.cyc, n_cyc, st.cs, opts)
+        n_cyc = cycle_step(t, h, sp, nsw, model, out.cyc, n_cyc, st.cs, opts)
         # accept the step
         for i in range(n):
             x[i] = xn[i]
