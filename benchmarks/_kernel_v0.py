@@ -91,7 +91,7 @@ def deriv_v0(
         yd[m] = a2
         ydp[m] = a3
 
-    # linear parts (MODEL.md (6.1)) and drag 𝓒∫φ_i|w|w
+    # linear parts (docs/model.md (7.12)) and drag 𝓒∫φ_i|w|w
     for i in range(n):
         for jj in range(n):
             M[i, jj] = 0.0
@@ -152,7 +152,7 @@ def deriv_v0(
                 - a * a * bb
                 - 2.0 * xd2[m] * bb
             )
-            # LAEBT: 𝓜∫φ_i(−½y'²R̃₁ + R̃₃) + 𝓜∫Y_i y'R̃₁   (MODEL.md (5.2))
+            # LAEBT: 𝓜∫φ_i(−½y'²R̃₁ + R̃₃) + 𝓜∫Y_i y'R̃₁   (docs/model.md (4.8))
             tmp1[m] = wm * Mc * (-0.5 * a * a * r1 + r3)
             tmp2[m] = wm * Mc * a * r1
         for i in range(n):
@@ -189,7 +189,7 @@ def deriv_v0(
     for i in range(n):
         Ff[i] += Fd[i]
 
-    # electrodes: Δθ_p, D_p[φ_i] (MODEL.md (4.3))
+    # electrodes: Δθ_p, D_p[φ_i] (docs/model.md (3.5))
     for e in range(ne):
         a = 0.0
         c_ = 0.0
@@ -261,7 +261,7 @@ def deriv_v0(
         ell = pp[p, _ELL]
         beta = pp[p, _BETA]
         jp = jcur[p] if closed[p] else 0.0
-        # MODEL.md (2.4), (5.5)
+        # docs/model.md (5.1), (5.5)
         dx[2 * n + p] = -v[p] / beta - pp[p, _KC] / ell * aux[p] - jp
         if closed[p]:
             gam = pp[p, _GAM]

@@ -160,7 +160,7 @@ def deriv(
             yd[m] += qdk * phi[k, m]
             ydp[m] += qdk * dphi[k, m]
 
-    # linear parts (MODEL.md (6.1)): Λ⁴q/U*² + 𝓜(2Bq̇ + Cq); 𝕄 = (1+𝓜)I
+    # linear parts (docs/model.md (7.12)): Λ⁴q/U*² + 𝓜(2Bq̇ + Cq); 𝕄 = (1+𝓜)I
     lin_fluid_power = 0.0
     for i in range(n):
         s1 = 0.0
@@ -175,7 +175,7 @@ def deriv(
             M[i, jj] = 0.0
         M[i, i] = 1.0 + Mc
 
-    # drag 𝓒∫φ_i|w|w (MODEL.md §4.2), and its power −∫ẏ 𝓒|w|w
+    # drag 𝓒∫φ_i|w|w (docs/model.md §2.4), and its power −∫ẏ 𝓒|w|w
     drag_power = 0.0
     for m in range(nq):
         wv = yd[m] + yp[m]
@@ -236,7 +236,7 @@ def deriv(
                 - a * a * bb
                 - 2.0 * xd2[m] * bb
             )
-            # LAEBT: 𝓜∫φ_i(−½y'²R̃₁ + R̃₃) + 𝓜∫Y_i y'R̃₁   (MODEL.md (5.2))
+            # LAEBT: 𝓜∫φ_i(−½y'²R̃₁ + R̃₃) + 𝓜∫Y_i y'R̃₁   (docs/model.md (4.8))
             t_phi = wm * Mc * (-0.5 * a * a * r1 + r3)
             t_y = wm * Mc * a * r1
             # fluid power at the nodes: Σ_i q̇_iφ_i = ẏ, Σ_i q̇_iY_i = −ẋ₂
@@ -283,7 +283,7 @@ def deriv(
                 s += phi[i, m] * c_phi[m]
             F[i] += s
 
-    # electrodes: Δθ_p, D_p[φ_i] (MODEL.md (4.3))
+    # electrodes: Δθ_p, D_p[φ_i] (docs/model.md (3.5))
     for e in range(ne):
         a = 0.0
         c_ = 0.0
@@ -339,7 +339,7 @@ def deriv(
         aux[npair + p] = gd
     base = 2 * n + 2 * npair
     # power given to the solid by the fluid, −(𝕄_f q̈ + 𝔽_f)·q̇, and by the drag
-    # alone, −𝔽_d·q̇; 𝕄_f = 𝓜I − 𝓜∫y'²φφ + 𝓜∫y'(φY + Yφ) (MODEL.md §7.2)
+    # alone, −𝔽_d·q̇; 𝕄_f = 𝓜I − 𝓜∫y'²φφ + 𝓜∫y'(φY + Yφ) (docs/model.md §7.2)
     qdqdd = 0.0
     for i in range(n):
         qdqdd += qd[i] * rhs[i]
@@ -367,7 +367,7 @@ def deriv(
         ell = pp[p, _ELL]
         beta = pp[p, _BETA]
         jp = jcur[p] if closed[p] else 0.0
-        # MODEL.md (2.4), (5.5)
+        # docs/model.md (5.1), (5.5)
         dx[2 * n + p] = -v[p] / beta - pp[p, _KC] / ell * aux[p] - jp
         if closed[p]:
             gam = pp[p, _GAM]

@@ -277,7 +277,7 @@ def bench_levers(ref: dict, quick: bool) -> dict[str, SolverOptions]:
         out[f"dt_{kind}"] = rows
         # largest dt within 0.7 of the error budget on the probes (margin for
         # the points between them) and within 0.75 of the RK4 stability limit
-        # 2.8/ω_N, ω_N = λ_N²/(U*√(1+𝓜)) (MODEL.md §5.4)
+        # 2.8/ω_N, ω_N = λ_N²/(U*√(1+𝓜)) (docs/model.md §6.2)
         ok = [
             r["dt"]
             for r in rows

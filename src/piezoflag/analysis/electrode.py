@@ -3,11 +3,11 @@
 Two tools to choose the span [s⁻, s⁺] of a harvesting pair (or the split
 points of several contiguous pairs), jointly with the load β:
 
-* :func:`predict_electrode`, the weak-coupling predictor of MODEL.md §6.4.
+* :func:`predict_electrode`, the weak-coupling predictor of docs/model.md §7.4–§7.5.
   On the *uncoupled* limit cycle (α → 0) the first harmonic
   Θ(s) = (2/T)∫θ(s,t)e^{−iωt}dt of the local angle is computed, and the
   harvested power of a pair under a prescribed Δθ_p = Re(Θ_p e^{iωt}) is
-  (MODEL.md (6.2), CIRCUITS.md §2)
+  (docs/model.md (7.8), docs/model.md §5.5)
 
       ⟨P_p⟩ = α² ω |Θ(s⁺) − Θ(s⁻)|² p(βω) / (U*² ℓ_p),
 
@@ -26,7 +26,7 @@ points of several contiguous pairs), jointly with the load β:
 
 References
 ----------
-MODEL.md §6.4 (weak-coupling energy formula); [P15] Piñeirua, Doaré &
+docs/model.md §7.4–§7.5 (weak-coupling energy formula); [P15] Piñeirua, Doaré &
 Michelin, J. Sound Vib. 346 (2015) (electrode placement); seed paper §3.2.
 """
 
@@ -71,7 +71,7 @@ BETA_BOUNDS = (0.02, 200.0)
 
 
 def _normalised_power(circuit: Circuit, x: FloatArray | float) -> Any:
-    """p(x) of CIRCUITS.md §2 for the circuit (ideal inversion for SSHI)."""
+    """p(x) of docs/model.md §5.5 for the circuit (ideal inversion for SSHI)."""
     if isinstance(circuit, StandardCircuit):
         return p_standard(x)
     return p_sshi(x, circuit.gamma_inv)
@@ -98,7 +98,7 @@ def angle_harmonic(
     """First harmonic Θ(s) of the local angle θ(s, t) over whole final cycles.
 
     Θ(s) = (2/T_w) ∫ θ(s,t) e^{−iωt} dt over the last ``n_cycles`` cycles
-    (between up-crossings of y(1,t)), θ = y' + y'³/6 (MODEL.md §4).
+    (between up-crossings of y(1,t)), θ = y' + y'³/6 (docs/model.md §2.4).
 
     Parameters
     ----------
@@ -170,7 +170,7 @@ def contiguous_pairs(
 
 @dataclass(frozen=True, kw_only=True)
 class ElectrodePrediction:
-    """Weak-coupling prediction (MODEL.md §6.4).
+    """Weak-coupling prediction (docs/model.md §7.4–§7.5).
 
     Attributes
     ----------
@@ -231,7 +231,7 @@ class ElectrodePrediction:
         s_plus: float,
         beta: float,
     ) -> float:
-        """Predicted η of one electrode [s⁻, s⁺] at load β (MODEL.md (6.2))."""
+        """Predicted η of one electrode [s⁻, s⁺] at load β (docs/model.md (7.8))."""
         spl = CubicSpline(self.s, self.theta)
         d = abs(spl(s_plus) - spl(s_minus)) ** 2
         p = float(_normalised_power(circuit, beta * self.omega))
@@ -270,7 +270,7 @@ def predict_electrode(
     options: SolverOptions | None = None,
     base: LimitCycle | None = None,
 ) -> ElectrodePrediction:
-    """Weak-coupling optimal electrode(s) and load (MODEL.md §6.4).
+    """Weak-coupling optimal electrode(s) and load (docs/model.md §7.4–§7.5).
 
     Parameters
     ----------

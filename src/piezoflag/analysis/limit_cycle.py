@@ -1,13 +1,13 @@
 """Limit-cycle analysis: amplitude, frequency, powers, efficiency, validity.
 
-Definitions (MODEL.md §7, Decisions table; [SSHI16] §2.2):
+Definitions (docs/model.md §7, Decisions table; [SSHI16] §2.2):
 
 * A: peak-to-peak excursion of y(1, t) over the final whole cycles
-  (``amplitude="half"`` halves it, MODEL.md §9.7);
+  (``amplitude="half"`` halves it, docs/model.md §7.1);
 * f: flapping frequency in units of U∞/L, from the up-crossings of y(1, t);
-* P_e = Σ_p ⟨(ℓ_p/β_p) v_p²⟩, switch losses excluded (MODEL.md (7.1));
-* η = P_e/P_f with P_f = ½ M* A (MODEL.md (7.2)–(7.3)), i.e. η = 2P_e/(M* A);
-* energy balance ⟨P_fluid→solid⟩ = P_e + ⟨switch losses⟩ (MODEL.md §7.2).
+* P_e = Σ_p ⟨(ℓ_p/β_p) v_p²⟩, switch losses excluded (docs/model.md (7.2));
+* η = P_e/P_f with P_f = ½ M* A (docs/model.md (7.3)–(7.3)), i.e. η = 2P_e/(M* A);
+* energy balance ⟨P_fluid→solid⟩ = P_e + ⟨switch losses⟩ (docs/model.md §7.2).
 
 Mean powers are differences of the energy integrals that the integrator
 carries, taken between up-crossings over whole cycles, so they are exact to the
@@ -43,7 +43,7 @@ __all__ = [
 
 #: Largest trailing-edge slope |y'(1)| inside the cubic model's validity range.
 #: The first term dropped by the O(y³) truncation of θ = arcsin y' is
-#: (3/40) y'⁵, i.e. a relative error (3/40) y'⁴: 1 % at 0.6 (MODEL.md §8.3's
+#: (3/40) y'⁵, i.e. a relative error (3/40) y'⁴: 1 % at 0.6 (docs/model.md §8.4's
 #: "≳ 0.6"), 3 % at 0.8. We flag runs beyond 3 %.
 VALID_MAX_TIP_SLOPE = 0.8
 #: Largest peak-to-peak amplitude (in units of L) inside the validity range.
@@ -219,7 +219,7 @@ class LimitCycle:
         }
 
 
-#: Model conventions stored with every result (MODEL.md Decisions table).
+#: Model conventions stored with every result (docs/model.md §1.6 table).
 CONVENTIONS: dict[str, str] = {
     "mass_ratio": "M* = rho H L / mu (convention A); added mass (pi/4) M* H*, "
     "drag (1/2) C_d M*",
@@ -248,7 +248,7 @@ def analyse(
     average_cycles
         Number of final whole cycles averaged (default from the options).
     amplitude
-        ``"peak_to_peak"`` (default, MODEL.md §7.1) or ``"half"``.
+        ``"peak_to_peak"`` (default, docs/model.md §7.1) or ``"half"``.
 
     Returns
     -------

@@ -1,11 +1,11 @@
 """SI devices: from the paper's Table 2 to the non-dimensional groups and back.
 
-Groups ([SSHI16] §2.1, MODEL.md §2.2):
+Groups ([SSHI16] §2.1, docs/model.md §1.2):
 
     U* = L U∞ √(μ/B),  M* = ρHL/μ,  H* = H/L,  α = χ √(L/(BC)),
     β = U∞ C/(L G) = R C U∞/L,  Γ = L/(U∞ √(L_e C)).
 
-Scales back to SI (MODEL.md §2.1–2.3): time L/U∞, frequency U∞/L, power
+Scales back to SI (docs/model.md §1.1–2.3): time L/U∞, frequency U∞/L, power
 μU∞³, voltage U∞ √(μ L/C), resistance R = β L/(U∞ C), inductance
 L_e = (L/(U∞ Γ))²/C.
 """

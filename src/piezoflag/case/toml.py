@@ -44,7 +44,7 @@ from piezoflag.params.options import SolverOptions
 
 __all__ = ["PAPER_FLAG", "Case", "load_case", "parse_case", "read_toml"]
 
-#: The seed paper's operating point (MODEL.md Decisions table).
+#: The seed paper's operating point (docs/model.md §1.6 table).
 PAPER_FLAG = FlagParams(u_star=14.5, m_star=0.67, h_star=0.3, c_d=1.8, n_modes=10)
 
 _PAIR_GEOMETRY = ("s_minus", "s_plus", "segments")

@@ -22,14 +22,14 @@ class ElectrodePair:
     Parameters
     ----------
     s_minus, s_plus
-        Span [s⁻, s⁺] of the pair along the flag, 0 ≤ s⁻ < s⁺ ≤ 1 (MODEL.md
+        Span [s⁻, s⁺] of the pair along the flag, 0 ≤ s⁻ < s⁺ ≤ 1 (docs/model.md
         §1.3). Ignored when ``segments`` is given.
     circuit
         The output circuit of this pair.
     segments
         Optional general polarization function: a tuple of ``(s0, s1, sign)``
         with sign ±1, non-overlapping sub-electrodes wired in one circuit
-        (MODEL.md §1.3). Then Δθ_p = Σ sign·[θ]_seg and ℓ_p = Σ (s1 − s0).
+        (docs/model.md §3.1). Then Δθ_p = Σ sign·[θ]_seg and ℓ_p = Σ (s1 − s0).
 
     Examples
     --------
@@ -106,7 +106,7 @@ class ElectrodePair:
 def alpha_per_patch(alpha: float, ell: float) -> float:
     """Per-patch coupling α_p = χ√(L/(B C_p)) = α/√ℓ_p from the lineic α.
 
-    MODEL.md §9.4: with the per-patch convention the voltage is also rescaled,
+    docs/model.md §1.3: with the per-patch convention the voltage is also rescaled,
     v_per_patch = √ℓ_p v_lineic; trajectories are then identical (T18).
 
     Examples

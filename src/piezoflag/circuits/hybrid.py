@@ -1,5 +1,5 @@
 """A circuit as a small affine hybrid automaton: the one definition that every
-integrator reads (docs/model.md §5.5).
+integrator reads (docs/model.md §5.8).
 
 The electrical state of pair p is z = (v, j): v the voltage across the pair,
 j the circuit's second state (the switch-branch current of ``sshi-rlc``; any
@@ -244,7 +244,7 @@ def pack(circuit: HybridCircuit) -> FloatArray:
 def flow(
     row: FloatArray, mode: int, v: float, j: float, g: float
 ) -> tuple[float, float]:  # pragma: no cover - compiled
-    """(dv/dt, dj/dt) = F[mode] (v, j, g, 1)  (docs/model.md (5.9))."""
+    """(dv/dt, dj/dt) = F[mode] (v, j, g, 1)  (docs/model.md (5.15))."""
     o = C_FLOW + mode * N_Z * N_W
     dv = row[o] * v + row[o + 1] * j + row[o + 2] * g + row[o + 3]
     dj = row[o + 4] * v + row[o + 5] * j + row[o + 6] * g + row[o + 7]

@@ -11,7 +11,6 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy.interpolate import CubicSpline
 
 from piezoflag.errors import check_finite, check_range
 
@@ -23,7 +22,7 @@ class SineMotion:
     """Prescribed rotation θ(t) = θ₀ sin(ωt + φ) of the electrode pair.
 
     θ stands for Δθ_p, the rotation difference across the pair (θ(L) for the
-    full-length pair), in the flag's flow time units (MODEL.md §6.4).
+    full-length pair), in the flag's flow time units (docs/model.md §7.4–§7.5).
 
     Parameters
     ----------
@@ -123,6 +122,7 @@ class SampledMotion:
     MIN_POINTS = 8
 
     def __post_init__(self) -> None:
+        from scipy.interpolate import CubicSpline  # lazy: keep import light
         t = np.asarray(self.t, dtype=float)
         th = np.asarray(self.theta, dtype=float)
         if t.ndim != 1 or th.ndim != 1 or t.shape != th.shape:

@@ -2,7 +2,7 @@
 
 Runs :func:`piezoflag.prescribed.simulate_prescribed` for a sine or a sampled
 (CSV) rotation and prints the harvested power, the power drawn from the
-structure and the switch loss, next to the closed form of CIRCUITS.md §2 where
+structure and the switch loss, next to the closed form of docs/model.md §5.5 where
 one exists (standard load, or ideal SSHI with the θ trigger, under sine
 motion).
 """
@@ -34,7 +34,7 @@ def register(subparsers: Any) -> None:
         help="standard/SSHI circuit under prescribed motion (closed-form check)",
         description="Simulate a harvesting circuit driven by a prescribed "
         "rotation theta(t) of the electrode pair, to its periodic regime "
-        "(CIRCUITS.md §2, MODEL.md (2.4), (5.4), (5.5)).",
+        "(docs/model.md §5.5, docs/model.md (5.1), (5.4), (5.5)).",
     )
     p.add_argument("--motion", choices=("sine", "csv"), default="sine")
     p.add_argument("--omega", type=float, help="angular frequency (sine motion)")

@@ -1,6 +1,6 @@
 """``piezoflag optimize-electrode``: best electrode span and load for a circuit.
 
-Prints the weak-coupling prediction of MODEL.md §6.4 (one uncoupled run) and
+Prints the weak-coupling prediction of docs/model.md §7.4–§7.5 (one uncoupled run) and
 the optimum of the full coupled model found by
 :func:`piezoflag.electrode.optimize_electrode` (coarse grid, then Nelder–Mead
 on (s⁻, s⁺, ln β), or on the split points and loads of contiguous pairs).

@@ -1,4 +1,4 @@
-"""The automatic time step of the RK4 backend (docs/model.md §6.3)."""
+"""The automatic time step of the RK4 backend (docs/model.md §6.2)."""
 
 from __future__ import annotations
 
@@ -19,7 +19,7 @@ def default_time_step(system: FlagSystem) -> float:
 
     0.03 without switching circuits, 0.008 with SSHI pairs, and never above
     0.6 × the RK4 stability limit 2.8/ω_N, with ω_N = λ_N²/(U*√(1 + 𝓜))
-    the highest modal frequency (MODEL.md §5.4): at U* = 14.5 the cap is
+    the highest modal frequency (docs/model.md §6.2): at U* = 14.5 the cap is
     0.029 for N = 10 and 0.012 for N = 16.
 
     Examples

@@ -1,4 +1,4 @@
-"""Bending of the inextensible plate (docs/model.md §2.2, (4.5)).
+"""Bending of the inextensible plate (docs/model.md §2.4, (4.8)).
 
 Linear part Λ⁴q/U*² and the cubic part of the O(y³) elastic force,
 ∫(φ_i'' y'' y'² + φ_i' y' y''²)/U*², as node coefficients of φ_i'' and φ_i'.
@@ -20,7 +20,7 @@ FloatArray = NDArray[np.float64]
 
 @jit_fast
 def linear(inv_u2: float, lam4_i: float, q_i: float) -> float:  # pragma: no cover
-    """Λ_i⁴ q_i / U*² (docs/model.md (4.5))."""
+    """Λ_i⁴ q_i / U*² (docs/model.md (4.8))."""
     return inv_u2 * lam4_i * q_i
 
 
@@ -28,7 +28,7 @@ def linear(inv_u2: float, lam4_i: float, q_i: float) -> float:  # pragma: no cov
 def cubic_node(
     inv_u2: float, w_m: float, yp: float, ypp: float
 ) -> tuple[float, float]:  # pragma: no cover - compiled
-    """Node weights of φ_i'' and φ_i' in the cubic bending force (docs/model.md (4.6))."""
+    """Node weights of φ_i'' and φ_i' in the cubic bending force ((4.8))."""
     return inv_u2 * w_m * ypp * yp * yp, inv_u2 * w_m * yp * ypp * ypp
 
 

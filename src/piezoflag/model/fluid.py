@@ -1,9 +1,9 @@
 """The fluid load: large-amplitude elongated-body theory and resistive drag
-(docs/model.md §2.3–2.4, (4.7)–(4.9)).
+(docs/model.md §2.2, §2.4, (2.10), (4.8)–(4.9)).
 
 * linear LAEBT part 𝓜(2Bq̇ + Cq);
 * cubic LAEBT part 𝓜∫φ_i(−½y'²R̃₁ + R̃₃) + 𝓜∫Y_i y'R̃₁, with
-  R̃₁ = 2ẏ' + y'' and R̃₃ of (4.8);
+  R̃₁ = 2ẏ' + y'' and R̃₃ of (4.9);
 * drag 𝓒∫φ_i|w|w with the relative normal velocity w = ẏ + y'.
 
 Node kernels are inlined into the compiled right-hand side; the NumPy
@@ -27,7 +27,7 @@ FloatArray = NDArray[np.float64]
 def drag_node(
     c_drag: float, w_m: float, yd: float, yp: float
 ) -> float:  # pragma: no cover
-    """Node weight of φ_i in the drag force, w_m 𝓒 |w| w (docs/model.md (4.9))."""
+    """Node weight of φ_i in the drag force, w_m 𝓒 |w| w ((2.10), (4.8))."""
     wv = yd + yp
     return w_m * c_drag * abs(wv) * wv
 
@@ -43,7 +43,7 @@ def laebt_node(
     xd2: float,
     xdd2v: float,
 ) -> tuple[float, float]:  # pragma: no cover - compiled
-    """Node weights of φ_i and Y_i in the cubic LAEBT force (docs/model.md (4.7))."""
+    """Node weights of φ_i and Y_i in the cubic LAEBT force ((4.8)–(4.9))."""
     r1 = 2.0 * ydp + ypp
     r3 = (
         -yp * xdd2v

@@ -1,15 +1,15 @@
 """Galerkin discretisation: modal integrals and electrode operators.
 
-Everything the projected system (MODEL.md §5.3) needs that depends only on the
+Everything the projected system (docs/model.md §4.3) needs that depends only on the
 basis and the electrode geometry, precomputed once:
 
 * quadrature nodes s_m, weights w_m, mode values φ, φ', φ'' at the nodes;
-* B_ij = ∫φ_iφ_j', C_ij = ∫φ_iφ_j'', λ_i⁴ (MODEL.md §5.2);
+* B_ij = ∫φ_iφ_j', C_ij = ∫φ_iφ_j'', λ_i⁴ (docs/model.md §4.2);
 * Φ_kl(s_m) = ∫_0^{s_m} φ_k'φ_l' with its own Gauss rule on [0, s_m];
 * the inertia tensor G_ijkl = ∫Φ_ijΦ_kl (tests only: at run time the solid
   inertia is evaluated as ∫Y_iY_l, which is the same contraction);
 * electrode end points: Δθ_p = Σ_e c_pe θ(s_e) for the signed polarization
-  function of each pair (MODEL.md §1.3, (4.3)).
+  function of each pair (docs/model.md §3.1, (4.3)).
 """
 
 from __future__ import annotations
@@ -80,11 +80,11 @@ class GalerkinBasis:
         return self.lam**4
 
     def inertia_tensor(self) -> FloatArray:
-        """G_ijkl = ∫_0^1 Φ_ij(s) Φ_kl(s) ds, shape (N, N, N, N) (MODEL.md §5.2)."""
+        """G_ijkl = ∫_0^1 Φ_ij(s) Φ_kl(s) ds, shape (N, N, N, N) (docs/model.md §4.2)."""
         return np.einsum("ijm,klm,m->ijkl", self.Phi, self.Phi, self.w)
 
     def linear_coupling(self) -> FloatArray:
-        """χ_{p,i} = Σ_e c_pe φ_i'(s_e), shape (n_pairs, N) (MODEL.md (6.1))."""
+        """χ_{p,i} = Σ_e c_pe φ_i'(s_e), shape (n_pairs, N) (docs/model.md (7.12))."""
         return self.end_coef @ self.end_slopes
 
 
@@ -119,7 +119,7 @@ def build_basis(
     n_quad
         Gauss–Legendre nodes on [0, 1]; default ``max(80, 12 N)``.
     n_sub
-        Gauss points per node for Φ_kl (MODEL.md §5.2: about 80 is plenty).
+        Gauss points per node for Φ_kl (docs/model.md §4.2: about 80 is plenty).
 
     Returns
     -------

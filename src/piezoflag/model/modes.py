@@ -1,10 +1,10 @@
-"""Clamped-free beam eigenmodes (the Galerkin basis), MODEL.md §5.1.
+"""Clamped-free beam eigenmodes (the Galerkin basis), docs/model.md §4.1.
 
 φ_n(s) = cosh λ_n s − cos λ_n s − σ_n (sinh λ_n s − sin λ_n s), with
 σ_n = (cosh λ_n + cos λ_n)/(sinh λ_n + sin λ_n) and 1 + cos λ_n cosh λ_n = 0,
 normalised so that ∫_0^1 φ_n² ds = 1 (then φ_n(1) = 2(−1)^{n+1}).
 
-The hyperbolic part is evaluated in the overflow-free form of MODEL.md §5.1:
+The hyperbolic part is evaluated in the overflow-free form of docs/model.md §4.1:
 cosh x − σ sinh x = ½[(1−σ)eˣ + (1+σ)e⁻ˣ] with 1 − σ computed without
 cancellation, so that orthonormality holds to ~1e-14 for N = 20.
 """
@@ -15,7 +15,6 @@ import math
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.optimize import brentq
 
 __all__ = ["clamped_free_roots", "gauss_legendre", "mode_shapes"]
 
@@ -26,7 +25,7 @@ def clamped_free_roots(n_modes: int) -> FloatArray:
     """Roots λ_1 … λ_N of 1 + cos λ cosh λ = 0.
 
     Solved as cos λ + 1/cosh λ = 0 (no overflow), bracketed in
-    [(n − ½)π ± 1] ([1, 2.5] for n = 1), MODEL.md §5.1.
+    [(n − ½)π ± 1] ([1, 2.5] for n = 1), docs/model.md §4.1.
 
     Parameters
     ----------
@@ -43,6 +42,7 @@ def clamped_free_roots(n_modes: int) -> FloatArray:
     >>> np.round(clamped_free_roots(3), 9)
     array([1.87510407, 4.69409113, 7.85475744])
     """
+    from scipy.optimize import brentq  # lazy: keep import light
 
     def f(lam: float) -> float:
         return math.cos(lam) + 1.0 / math.cosh(lam)
@@ -60,7 +60,7 @@ def clamped_free_roots(n_modes: int) -> FloatArray:
 
 def _one_minus_sigma(lam: float) -> float:
     # 1 − σ = (sinh λ + sin λ − cosh λ − cos λ)/(sinh λ + sin λ)
-    #       = (−e^{−λ} + sin λ − cos λ)/(sinh λ + sin λ)        (MODEL.md §5.1)
+    #       = (−e^{−λ} + sin λ − cos λ)/(sinh λ + sin λ)        (docs/model.md §4.1)
     return (-math.exp(-lam) + math.sin(lam) - math.cos(lam)) / (
         math.sinh(lam) + math.sin(lam)
     )
@@ -88,7 +88,7 @@ def mode_shapes(
     Notes
     -----
     The trigonometric part's k-th derivative is
-    λ^k [−cos(x + kπ/2) + σ sin(x + kπ/2)] (MODEL.md §5.1); the hyperbolic
+    λ^k [−cos(x + kπ/2) + σ sin(x + kπ/2)] (docs/model.md §4.1); the hyperbolic
     part alternates between the even and odd stable forms.
 
     Examples

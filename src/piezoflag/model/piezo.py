@@ -1,4 +1,4 @@
-"""Piezoelectric coupling of the electrode pairs (docs/model.md §3, (3.2)–(3.4)).
+"""Piezoelectric coupling of the electrode pairs (docs/model.md §3, (3.5)–(3.6)).
 
 For pair p with signed end points e (coefficients c_pe):
 

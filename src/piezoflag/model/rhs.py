@@ -4,7 +4,7 @@
 physics: :mod:`.bending`, :mod:`.fluid` (LAEBT + drag), :mod:`.piezo` (the
 electrode pairs) and :mod:`piezoflag.circuits.hybrid` (each pair's circuit).
 The equations are those of :meth:`piezoflag.model.system.FlagSystem.rhs`
-(docs/model.md (4.1)–(4.9), (5.9)), written with explicit loops and no
+(docs/model.md (4.5)–(4.9), (5.15)), written with explicit loops and no
 allocation. The model travels as one :class:`KernelModel`.
 
 Flop-count notes (about half the flops of the direct transcription):
@@ -260,7 +260,7 @@ def _nonlinear_forces(
 def _mass_fluid_power(
     qd: Any, qdd: Any, model: Any, work: Any, nonlinear: bool
 ) -> float:  # pragma: no cover
-    """−𝕄_f q̈ · q̇ with 𝕄_f = 𝓜I − 𝓜∫y'²φφ + 𝓜∫y'(φY + Yφ) (docs/model.md §6.3)."""
+    """−𝕄_f q̈ · q̇ with 𝕄_f = 𝓜I − 𝓜∫y'²φφ + 𝓜∫y'(φY + Yφ) (docs/model.md §7.2)."""
     phi, w = model.phi, model.w
     mc = model.scalars[1]
     n, nq = phi.shape
@@ -339,7 +339,7 @@ def deriv(
 
     _node_fields(q, qd, model, work)
     lin_fluid_power = _linear_forces(q, qd, model, F, M)
-    # drag 𝓒∫φ_i|w|w (docs/model.md (4.9)), and its power −∫ẏ 𝓒|w|w
+    # drag 𝓒∫φ_i|w|w (docs/model.md (4.8)), and its power −∫ẏ 𝓒|w|w
     drag_power = 0.0
     for m in range(nq):
         td = drag_node(c_drag, w[m], yd[m], yp[m])
@@ -375,7 +375,7 @@ def deriv(
     mf_power = _mass_fluid_power(qd, qdd, model, work, nonlinear)
     dx[base] = -(mf_power + lin_fluid_power + drag_power + fluid_power_nodes)
     dx[base + 1] = -drag_power
-    # circuits: dz/dt = F[mode] w, harvested and dissipated powers (docs/model.md (5.9))
+    # circuits: dz/dt = F[mode] w, harvested and dissipated powers (docs/model.md (5.15))
     for p in range(npair):
         row = ctab[p]
         md = mode[p]

@@ -1,6 +1,6 @@
-"""Linear stability of the coupled flag (MODEL.md §6).
+"""Linear stability of the coupled flag (docs/model.md §7.6–§7.7).
 
-Linearised Galerkin system (MODEL.md (6.1)), resistive loads on every pair
+Linearised Galerkin system (docs/model.md (7.12)), resistive loads on every pair
 (an SSHI pair is linearised as its resistive load: switching is nonlinear):
 
     (1 + 𝓜) q̈ + 2𝓜 B q̇ + (Λ⁴/U*² + 𝓜 C) q − (α/U*) Σ_p χ_p v_p = 0,
@@ -17,7 +17,6 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.optimize import brentq
 
 from piezoflag.circuits.electrode import ElectrodePair
 from piezoflag.errors import PiezoflagError, check_range
@@ -39,7 +38,7 @@ def linear_matrix(
     pairs: Sequence[ElectrodePair] = (),
     basis: GalerkinBasis | None = None,
 ) -> NDArray[np.float64]:
-    """First-order matrix 𝔸 with Ẋ = 𝔸X, X = (q, q̇, v) (MODEL.md §6.2).
+    """First-order matrix 𝔸 with Ẋ = 𝔸X, X = (q, q̇, v) (docs/model.md §7.6).
 
     ``basis`` may be passed to reuse precomputed modal integrals (it must have
     been built for ``flag.n_modes`` and ``pairs``).
@@ -152,7 +151,7 @@ def critical_velocity(
     step: float = 0.05,
     xtol: float = 1e-10,
 ) -> StabilityThreshold:
-    """Smallest U* where the leading growth rate crosses zero (MODEL.md §6.2).
+    """Smallest U* where the leading growth rate crosses zero (docs/model.md §7.6).
 
     Scans U* upward from ``u_min`` in steps of ``step`` (≤ 0.05, so branch
     jumps are not skipped) and refines the first sign change with Brent's
@@ -170,6 +169,7 @@ def critical_velocity(
     >>> 12 < th.u_star_c < 14.5
     True
     """
+    from scipy.optimize import brentq  # lazy: keep import light
     check_range(
         "step",
         step,

@@ -187,7 +187,7 @@ class FlagSystem:
 
     # -- NumPy reference implementation ----------------------------------------
     def fields(self, q: FloatArray, qd: FloatArray) -> dict[str, FloatArray]:
-        """Node fields y', y'', ẏ, ẏ', Y_l, ẋ₂, ẍ₂ᵛ (docs/model.md (4.2))."""
+        """Node fields y', y'', ẏ, ẏ', Y_l, ẋ₂, ẍ₂ᵛ (docs/model.md (4.5))."""
         b = self.basis
         yp = q @ b.dphi
         ypp = q @ b.ddphi
@@ -201,7 +201,7 @@ class FlagSystem:
         return dict(yp=yp, ypp=ypp, yd=yd, ydp=ydp, Y=Y, xd2=xd2, xdd2v=xdd2v)
 
     def electrode_terms(self, q: FloatArray, qd: FloatArray) -> dict[str, FloatArray]:
-        """Δθ_p, D_p[φ_i] and g_p = dΔθ_p/dt (docs/model.md (3.2)–(3.3)).
+        """Δθ_p, D_p[φ_i] and g_p = dΔθ_p/dt (docs/model.md (3.5)–(3.6)).
 
         Returns
         -------
@@ -216,7 +216,7 @@ class FlagSystem:
     def mass_and_forces(
         self, q: FloatArray, qd: FloatArray, v: FloatArray
     ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray]:
-        """𝕄(q), 𝔽(q, q̇, v) of docs/model.md (4.1), split for bookkeeping.
+        """𝕄(q), 𝔽(q, q̇, v) of docs/model.md (4.6)–(4.8), split for bookkeeping.
 
         Returns
         -------
@@ -237,7 +237,7 @@ class FlagSystem:
         w = b.w
         fl = self.fields(q, qd)
         yp, ypp = fl["yp"], fl["ypp"]
-        # linear parts: (1+𝓜)q̈ + 𝓜(2Bq̇ + Cq) + Λ⁴q/U*²   (docs/model.md (4.4))
+        # linear parts: (1+𝓜)q̈ + 𝓜(2Bq̇ + Cq) + Λ⁴q/U*²   (docs/model.md (4.8))
         M_solid = np.eye(n)
         M_fluid = mc * np.eye(n)
         F_solid = bending.linear_numpy(inv_u2, b.lam4, q)

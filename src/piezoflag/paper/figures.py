@@ -126,7 +126,7 @@ def _task_series(
     lc = limit_cycle(flag, full_pair(circuit), options)
     rec = summarize(lc)
     ser = _series(lc, n_cycles, n_samples)
-    # energy per cycle (claim C5): P_e T, piezo work −(α/U*)∮v dθ (MODEL.md (2.4))
+    # energy per cycle (claim C5): P_e T, piezo work −(α/U*)∮v dθ (docs/model.md (5.1))
     win, k = last_cycles_window(lc)
     th, v = lc.solution.tip_angle[win], lc.solution.voltage[win, 0]
     loop = float(np.sum(0.5 * (v[1:] + v[:-1]) * np.diff(th)) / max(k, 1))
@@ -192,7 +192,7 @@ def _uncoupled(flag: FlagParams, options: SolverOptions) -> LimitCycle:
 def _weak_curve(
     pred: ElectrodePrediction, flag: FlagParams, circuit: Circuit, betas: np.ndarray
 ) -> np.ndarray:
-    """Weak-coupling η(β) of the full electrode (MODEL.md (6.2), (6.3))."""
+    """Weak-coupling η(β) of the full electrode (docs/model.md (7.8), (6.3))."""
     x = betas * pred.omega
     p = (
         p_standard(x)
@@ -285,7 +285,7 @@ def figure_3(res: Resolution = FULL) -> Any:
     β = 0.9 (standard) and β = 4 (SSHI, Q_i = 1.9, Γ = 180), as in the
     paper. Per cycle: harvested energy E_h = P_e T, switch loss P_s T, the
     loop integral ∮v dθ(L) and the piezoelectric work W = −(α/U*)∮v dθ
-    (MODEL.md (2.4): W = E_h + switch loss per cycle). The θ–v loop area is
+    (docs/model.md (5.1): W = E_h + switch loss per cycle). The θ–v loop area is
     therefore the energy that leaves the flag, not the harvested energy.
     """
     t0 = time.perf_counter()
@@ -433,7 +433,7 @@ def figure_5(res: Resolution = FULL) -> Any:
     """Fig. 5: SSHI η(β) for several Q_i at α = 0.25, Γ = 180.
 
     Stores η_max and β_opt per Q_i (refined as in Fig. 2) and the
-    weak-coupling optimum β = x_opt(γ)/ω of CIRCUITS.md §2.3.
+    weak-coupling optimum β = x_opt(γ)/ω of docs/model.md §5.5.4.
     """
     t0 = time.perf_counter()
     flag, opts = resolution_flag(res), resolution_options(res)

@@ -24,26 +24,25 @@ class FlagParams:
         Reduced velocity U* = U∞ L √(μ/B) ([SSHI16] §2.1). Range (0, 200].
         Bending stiffness enters the equations as 1/U*².
     m_star
-        Fluid/solid mass ratio M* = ρHL/μ (MODEL.md Decisions, convention A).
+        Fluid/solid mass ratio M* = ρHL/μ (docs/model.md §1.6, convention A).
         Range [0, 100]; 0 is a flag in vacuum (no fluid load, no efficiency).
     h_star
         Aspect ratio H* = H/L. Slender-body theory assumes H* ≲ 1; range
         (0, 2]. The seed's flag has H* = 0.3.
     c_d
         Drag coefficient of the resistive (lateral separation) drag,
-        MODEL.md §1.4 and §9.3. Range [0, 10]; default 1.8.
+        docs/model.md §2.2 and §9.3. Range [0, 10]; default 1.8.
     n_modes
-        Number N of clamped-free modes in the Galerkin basis (MODEL.md §5.1).
+        Number N of clamped-free modes in the Galerkin basis (docs/model.md §4.1).
         Range [1, 20]; default 10.
     nonlinear
-        Keep the O(y³) terms (MODEL.md §5.3). ``False`` keeps the linear terms
+        Keep the O(y³) terms (docs/model.md §4.3). ``False`` keeps the linear terms
         plus the quadratic drag.
     coupling
-        ``"cubic"``: Δθ_p = [y' + y'³/6] and its exact derivative D_p (MODEL.md
-        (4.3)); ``"linear"``: Δθ_p = [y'].
+        ``"cubic"``: Δθ_p = [y' + y'³/6] and its exact derivative D_p (docs/model.md (3.5)); ``"linear"``: Δθ_p = [y'].
     n_quad
         Number of Gauss–Legendre nodes for the modal integrals; ``None`` picks
-        ``max(40, 6 N)``. MODEL.md §5.2 suggests 120–200 for N ≤ 12; measured
+        ``max(40, 6 N)``. docs/model.md §4.2 suggests 120–200 for N ≤ 12; measured
         (benchmarks/README.md) 6N nodes change η by ≤ 7e-6 relative at N = 10,
         below the saturation floor, at half the cost.
     dimensional
@@ -101,12 +100,12 @@ class FlagParams:
 
     @property
     def added_mass(self) -> float:
-        """Reactive (LAEBT) coefficient 𝓜 = (π/4) M* H* (MODEL.md §2.2)."""
+        """Reactive (LAEBT) coefficient 𝓜 = (π/4) M* H* (docs/model.md §1.2)."""
         return 0.25 * math.pi * self.m_star * self.h_star
 
     @property
     def drag(self) -> float:
-        """Drag coefficient 𝓒 = ½ C_d M* (MODEL.md §2.2)."""
+        """Drag coefficient 𝓒 = ½ C_d M* (docs/model.md §1.2)."""
         return 0.5 * self.c_d * self.m_star
 
     @property

@@ -49,7 +49,7 @@ class SolverOptions:
     average_cycles
         Number of final whole cycles over which metrics are averaged.
     perturbation
-        Initial q₁(0) when no initial state is given (MODEL.md §5.4: 1e-3).
+        Initial q₁(0) when no initial state is given (docs/model.md §6.2: 1e-3).
     record_stride
         Keep one time sample every this many steps.
     blowup_amplitude

@@ -481,6 +481,67 @@ def _objective_value(rec: Mapping[str, Any]) -> float:
     return -float(eta)
 
 
+def _optimize_bounds(
+    where: str,
+    over: str,
+    axis: Any,
+    bounds: tuple[float, float] | None,
+    n_seed: int,
+    scale: str,
+    xtol: float,
+) -> tuple[float, float, str]:
+    """Validate the arguments of :func:`optimize`; return (lo, hi, scale)."""
+    if axis.target[-1] in _NON_CONTINUOUS:
+        raise ValueError(
+            f"{where}: over={over!r} is not a continuous parameter; optimise a real "
+            "one such as beta, alpha, q_i, gamma, s_plus or u_star."
+        )
+    if bounds is None:
+        if axis.target[-1] != "beta":
+            raise ValueError(
+                f"{where}: bounds are required for over={over!r} (e.g. --bounds 0.1 1)."
+            )
+        bounds = (0.05, 50.0)
+    if len(bounds) != 2 or not all(isinstance(b, int | float) for b in bounds):
+        raise TypeError(f"bounds must be two numbers (got bounds={bounds!r}).")
+    lo, hi = float(bounds[0]), float(bounds[1])
+    if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
+        raise ValueError(
+            f"bounds must satisfy lo < hi, finite (got bounds={bounds!r})."
+        )
+    if isinstance(n_seed, bool) or not isinstance(n_seed, int) or n_seed < 3:
+        raise ValueError(f"n_seed must be an integer >= 3 (got n_seed={n_seed!r}).")
+    if scale == "auto":
+        scale = "log" if lo > 0 and hi / lo >= 10 else "linear"
+    if scale not in ("log", "linear"):
+        raise ValueError(f"scale must be 'log', 'linear' or 'auto' (got {scale!r}).")
+    if scale == "log" and lo <= 0:
+        raise ValueError(f"scale='log' needs positive bounds (got bounds={bounds!r}).")
+    if not (isinstance(xtol, int | float) and xtol > 0):
+        raise ValueError(f"xtol must be > 0 (got xtol={xtol!r}).")
+
+    return lo, hi, scale
+
+
+def _cached_optimum(
+    r: dict[str, Any], n_seed: int, bounds: tuple[float, float], scale: str, st: Any
+) -> OptimumResult:
+    """The optimum stored in the store's metadata by an earlier identical call."""
+    return OptimumResult(
+        parameter=r["parameter"],
+        x_opt=r["x_opt"],
+        eta_max=r["eta_max"],
+        metrics=r["metrics"],
+        n_evaluations=r["n_evaluations"],
+        n_seed=n_seed,
+        bounds=bounds,
+        scale=scale,
+        history=tuple(tuple(h) for h in r["history"]),
+        cached=True,
+        seed=st.dataset(),
+    )
+
+
 def optimize(
     case: CaseLike,
     over: str = "beta",
@@ -548,34 +609,7 @@ def optimize(
     where = where.replace("[sweep]", "optimize")
     probe = parse_sweep({over: [1.0]}, n_pairs=len(pairs), where=where)
     axis = probe.axes[0]
-    if axis.target[-1] in _NON_CONTINUOUS:
-        raise ValueError(
-            f"{where}: over={over!r} is not a continuous parameter; optimise a real "
-            "one such as beta, alpha, q_i, gamma, s_plus or u_star."
-        )
-    if bounds is None:
-        if axis.target[-1] != "beta":
-            raise ValueError(
-                f"{where}: bounds are required for over={over!r} (e.g. --bounds 0.1 1)."
-            )
-        bounds = (0.05, 50.0)
-    if len(bounds) != 2 or not all(isinstance(b, int | float) for b in bounds):
-        raise TypeError(f"bounds must be two numbers (got bounds={bounds!r}).")
-    lo, hi = float(bounds[0]), float(bounds[1])
-    if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
-        raise ValueError(
-            f"bounds must satisfy lo < hi, finite (got bounds={bounds!r})."
-        )
-    if isinstance(n_seed, bool) or not isinstance(n_seed, int) or n_seed < 3:
-        raise ValueError(f"n_seed must be an integer >= 3 (got n_seed={n_seed!r}).")
-    if scale == "auto":
-        scale = "log" if lo > 0 and hi / lo >= 10 else "linear"
-    if scale not in ("log", "linear"):
-        raise ValueError(f"scale must be 'log', 'linear' or 'auto' (got {scale!r}).")
-    if scale == "log" and lo <= 0:
-        raise ValueError(f"scale='log' needs positive bounds (got bounds={bounds!r}).")
-    if not (isinstance(xtol, int | float) and xtol > 0):
-        raise ValueError(f"xtol must be > 0 (got xtol={xtol!r}).")
+    lo, hi, scale = _optimize_bounds(where, over, axis, bounds, n_seed, scale, xtol)
 
     def fwd(x: float) -> float:
         return math.log(x) if scale == "log" else x
@@ -612,21 +646,8 @@ def optimize(
         "xtol": float(xtol),
     }
     cached = st.get_meta("optimum")
-    if cached is not None and cached.get("key") == key:
-        r = cached["result"]
-        return OptimumResult(
-            parameter=r["parameter"],
-            x_opt=r["x_opt"],
-            eta_max=r["eta_max"],
-            metrics=r["metrics"],
-            n_evaluations=r["n_evaluations"],
-            n_seed=n_seed,
-            bounds=(lo, hi),
-            scale=scale,
-            history=tuple(tuple(h) for h in r["history"]),
-            cached=True,
-            seed=st.dataset(),
-        )
+    if cached is not None and cached.get("key") == key and "result" in cached:
+        return _cached_optimum(cached["result"], n_seed, (lo, hi), scale, st)
     # evaluated points: u -> record (seed grid first, then refinement)
     known: list[tuple[float, dict[str, Any]]] = []
     for i, g in enumerate(grid_vals):

@@ -1,4 +1,4 @@
-"""The compiled RK4 time loop, in separate functions (docs/model.md §6):
+"""The compiled RK4 time loop, in separate functions (docs/model.md §6.2–§6.5):
 
 * :mod:`.stepper`: the classical RK4 step on the compiled right-hand side;
 * :mod:`.hermite`: cubic Hermite interpolation and its root, for event location;

@@ -7,7 +7,7 @@ saturated when cycle k repeats cycle k − m in A and P_e for
 ``sat_cycles``·m cycles (m = 1 … MAX_PERIOD: period-m cycles occur at strong
 SSHI coupling); it is statistically stationary when the mean A and P_e over
 two successive windows agree; it has decayed when A fell below 1e-4 of the
-first cycle's (docs/model.md §6.4).
+first cycle's (docs/model.md §6.5).
 """
 
 from __future__ import annotations

@@ -1,6 +1,6 @@
 """The compiled time loop: fixed-step RK4 on a uniform grid, steps split at
 every circuit event and limited by each circuit mode's longest step
-(docs/model.md §6.3).
+(docs/model.md §6.2–§6.4).
 """
 
 from __future__ import annotations
