@@ -2,14 +2,21 @@
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from piezoflag.errors import check_range
 
-__all__ = ["FloatOrArray", "as_gamma", "as_x", "check_alpha_beta", "scalar_or_array"]
+__all__ = [
+    "CircuitParams",
+    "FloatOrArray",
+    "as_gamma",
+    "as_x",
+    "check_alpha_beta",
+    "scalar_or_array",
+]
 
 FloatOrArray = float | NDArray[np.float64]
 
@@ -62,3 +69,22 @@ def check_alpha_beta(alpha: Any, beta: Any) -> None:
         low_open=True,
         hint="beta = U∞ C/(L G) = R C U∞/L; G → ∞ corresponds to beta → 0.",
     )
+
+
+@runtime_checkable
+class CircuitParams(Protocol):
+    """What an electrode pair needs of its circuit's parameters.
+
+    Every circuit module defines a frozen parameter class with these members;
+    :meth:`hybrid` returns the circuit's automaton
+    (:class:`piezoflag.circuits.hybrid.HybridCircuit`), the one definition all
+    integrators read.
+    """
+
+    kind: str
+    alpha: float
+    beta: float
+
+    def hybrid(self, *, u_star: float, ell: float) -> Any:
+        """The circuit's automaton on a pair of length ``ell`` at ``u_star``."""
+        ...

@@ -6,9 +6,8 @@ import itertools
 import math
 from dataclasses import dataclass, field
 
-from piezoflag.circuits.registry import Circuit
-from piezoflag.circuits.sshi import SSHICircuit
-from piezoflag.circuits.sshi_rlc import SSHIRLCCircuit
+from piezoflag.circuits.base import CircuitParams
+from piezoflag.circuits.registry import CIRCUIT_KINDS, Circuit
 from piezoflag.circuits.standard import StandardCircuit
 from piezoflag.errors import check_finite, check_range
 
@@ -47,9 +46,11 @@ class ElectrodePair:
     segments: tuple[tuple[float, float, float], ...] | None = None
 
     def __post_init__(self) -> None:
-        if not isinstance(self.circuit, StandardCircuit | SSHICircuit | SSHIRLCCircuit):
+        if not isinstance(self.circuit, CircuitParams):
             raise TypeError(
-                "circuit must be a StandardCircuit, SSHICircuit or SSHIRLCCircuit "
+                "circuit must be a circuit's parameters (one of "
+                f"{', '.join(c.__name__ for c in CIRCUIT_KINDS.values())}, or any "
+                "object with kind, alpha, beta and hybrid(u_star=, ell=)) "
                 f"(got {type(self.circuit).__name__})."
             )
         if self.segments is None:

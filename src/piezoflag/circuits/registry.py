@@ -1,4 +1,9 @@
-"""The one place where circuits are registered."""
+"""The one place where circuits are registered.
+
+A new circuit is one new module (its parameter class with ``kind``, ``alpha``,
+``beta`` and ``hybrid()``, closed form and netlist) plus one entry here; no
+integrator changes.
+"""
 
 from __future__ import annotations
 
@@ -9,8 +14,7 @@ from piezoflag.circuits.standard import StandardCircuit
 __all__ = ["CIRCUIT_KINDS", "Circuit"]
 
 Circuit = StandardCircuit | SSHICircuit | SSHIRLCCircuit
+#: Registry name -> parameter class, for case files, the CLI and sweeps.
 CIRCUIT_KINDS: dict[str, type] = {
-    "standard": StandardCircuit,
-    "sshi": SSHICircuit,
-    "sshi-rlc": SSHIRLCCircuit,
+    c.kind: c for c in (StandardCircuit, SSHICircuit, SSHIRLCCircuit)
 }

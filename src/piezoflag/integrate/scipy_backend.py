@@ -6,29 +6,27 @@ docs/model.md §5), integrated with :func:`scipy.integrate.solve_ivp` (DOP853,
 ``solve_ivp`` events. It returns the same :class:`~piezoflag.integrate.Solution`
 as the kernel: samples on the uniform grid ``dt·k`` every ``record_stride``
 steps (from the dense output, through ``t_eval``), the cycle table at each
-up-crossing of y(1, t), the switch log, status, ``t_end`` and ``x_end``.
+up-crossing of y(1, t), the switch log, status, ``t_end`` and ``x_end``. It
+cross-checks the kernel and is the benchmarks' baseline (10–100× slower).
 
-It exists to cross-check the kernel and as the honest baseline of the
-benchmarks; it is one to two orders of magnitude slower.
-
-Each pair's circuit is read only through its automaton
-(:class:`~piezoflag.circuits.hybrid.HybridCircuit`, ``system.circuits[p]``)
-and the switching law only through :mod:`piezoflag.circuits.switching`: a new
-circuit module runs through this file unchanged. With w = (v_p, j_p, g_p, 1):
+Each pair's circuit is read only through its automaton (``system.circuits[p]``,
+a :class:`~piezoflag.circuits.hybrid.HybridCircuit`) and the switching law
+only through :mod:`piezoflag.circuits.switching`: a new circuit module runs
+through this file unchanged. With w = (v_p, j_p, g_p, 1):
 
 * trigger of pair p (mode 0, a switching law, no switch scheduled): a
   *terminal* event on g_p = dΔθ_p/dt (``trigger="theta"``) or on
-  dv_p/dt = (F[0] w)_v (``"voltage"``). Its ``direction`` enforces strict
-  max/min alternation; at each stop the law's ``accept_extremum`` applies the
-  lock-out and the amplitude hysteresis, an accepted extremum is committed
-  (``commit_extremum``), a rejected one is stepped over;
+  dv_p/dt = (F[0] w)_v (``"voltage"``); its ``direction`` enforces strict
+  max/min alternation. At each stop the law's ``accept_extremum`` applies the
+  lock-out and the hysteresis; an accepted extremum is committed, a rejected
+  one stepped over;
 * an accepted trigger applies the ``GUARD_TRIGGER`` transition out of the
-  pair's mode, at once or ``delay`` later (the law's ``SW_SCHED`` column; a
+  pair's mode, at once or ``delay`` later (the law's ``SW_SCHED`` column, a
   segment end): z⁺ = R (v, j, 1), the jump's loss and harvest are booked in
   E_switch and E_harv, and the integrator restarts (no stale stage reused);
-* in mode m, every ``GUARD_RETURN`` transition out of m is a terminal event on
-  a·w whose ``direction`` is opposite to the sign a·w takes just after
-  entering m (the current of a resolved switch returning to zero);
+* in mode m, each ``GUARD_RETURN`` transition out of m is a terminal event on
+  a·w, its ``direction`` opposite to the sign a·w takes just after entering m
+  (the current of a resolved switch returning to zero);
 * y(1, t) = 0 upwards: a terminal event that records a cycle and runs the
   saturation and decay tests; extrema of y(1) (non-terminal) give its max/min;
 * blow-up: a terminal event on ``blowup_amplitude`` − max(|q|, |q̇|, |y(1)|).
@@ -45,6 +43,7 @@ from __future__ import annotations
 import dataclasses
 import math
 from collections.abc import Callable
+from functools import partial
 
 import numpy as np
 from numpy.typing import NDArray
@@ -64,9 +63,10 @@ FloatArray = NDArray[np.float64]
 EventFun = Callable[[float, FloatArray], float]
 Key = tuple[str, int, int]  # ("cycle"|"ext"|"blow"|"trig"|"ret", pair, transition)
 Spec = tuple[Key, EventFun, float, bool]  # key, function, direction, terminal
+Masks = dict[Key, tuple[float, float]]  # key -> (t_unmask, sign)
 
 _MASK_TIME = 1e-9  # flow time units; far below the smallest DOP853 step here
-_SCHED = switching.SW_SCHED
+_TYPE, _SCHED = switching.SW_TYPE, switching.SW_SCHED
 
 
 class _Singular(Exception):
@@ -76,24 +76,13 @@ class _Singular(Exception):
 def _make_event(
     fun: EventFun, direction: float, terminal: bool, mask: tuple[float, float] | None
 ) -> EventFun:
-    """Wrap an event function with ``solve_ivp`` attributes and a restart mask.
+    """Wrap an event function with ``solve_ivp`` attributes and a restart mask
+    ``(t_unmask, sign)``: held at ``sign`` before ``t_unmask``."""
+    t_unmask, sgn = mask if mask is not None else (-math.inf, 0.0)
 
-    ``mask = (t_unmask, sign)`` holds the function at ``sign`` before
-    ``t_unmask`` (see the module docstring).
-    """
-    if mask is None:
-
-        def ev(t: float, x: FloatArray) -> float:
-            return fun(t, x)
-
-    else:
-        t_unmask, sgn = mask
-
-        def ev(t: float, x: FloatArray) -> float:
-            val = fun(t, x)
-            if t < t_unmask:
-                return sgn * (abs(val) + 1e-300)
-            return val
+    def ev(t: float, x: FloatArray) -> float:
+        val = fun(t, x)
+        return sgn * (abs(val) + 1e-300) if t < t_unmask else val
 
     ev.terminal = terminal  # type: ignore[attr-defined]
     ev.direction = direction  # type: ignore[attr-defined]
@@ -109,107 +98,84 @@ def _jump(tr: Transition, v: float, j: float) -> tuple[float, float, float, floa
 
 
 class _Automata:
-    """The circuits' automata and the switching law's state during one run.
+    """The circuits' automata, the switching law's state and the switch log.
 
     ``rhs(x)`` is the full right-hand side in the current modes (``mode``, a
-    live array the integrator also reads).
+    live array the integrator reads too); ``masks`` is shared with it.
     """
 
-    def __init__(self, system: FlagSystem, rhs: Callable[[FloatArray], FloatArray]):
-        self.system, self.rhs = system, rhs
+    def __init__(
+        self, system: FlagSystem, rhs: Callable[..., FloatArray], masks: Masks
+    ):
+        self.system, self.rhs, self.masks = system, rhs, masks
         self.circuits = system.circuits
         lay = system.layout
         self.v0, self.j0, self.harv0, self.sw0 = lay.v0, lay.j0, lay.harv0, lay.switch0
-        n = system.n_pairs
-        self.n = n
+        self.n = n = system.n_pairs
         self.mode = np.zeros(n, dtype=np.int64)
         self.law = switching.new_state(n)
         self.n_switch = np.zeros(n)
         self.v_entry = np.zeros(n)  # v and E_switch when the current excursion began
         self.e_entry = np.zeros(n)
         self.ret_dir: dict[tuple[int, int], float] = {}
+        self.events: list[list[float]] = []
+        # the trigger signal is a·w too: g_p ("theta") or (F[0] w)_v ("voltage")
+        self.theta = [
+            c.switch is not None and c.switch.trigger == "theta" for c in self.circuits
+        ]
+        self.a_trig = [
+            np.array([0.0, 0.0, 1.0, 0.0]) if th else c.flow[0][0]
+            for th, c in zip(self.theta, self.circuits, strict=True)
+        ]
         for c in self.circuits:
             if c.switch is not None and c.switch.trigger not in ("theta", "voltage"):
                 raise ValueError(f"{c.kind}: unknown trigger {c.switch.trigger!r}.")
         nm = system.n_modes
         self._q, self._qd = slice(0, nm), slice(nm, 2 * nm)
 
-    # -- inputs -------------------------------------------------------------------
+    # -- signals: linear forms a·w, w = (v_p, j_p, g_p, 1) ---------------------------
     def _electrode(self, x: FloatArray) -> dict[str, FloatArray]:
         return self.system.electrode_terms(x[self._q], x[self._qd])
 
-    def _w(self, p: int, x: FloatArray, g: float) -> FloatArray:
-        return np.array([x[self.v0 + p], x[self.j0 + p], g, 1.0])
+    def signal(self, p: int, a: FloatArray, x: FloatArray) -> float:
+        """a·w of pair p (g_p computed only when a weighs it)."""
+        g = float(self._electrode(x)["g"][p]) if a[2] != 0.0 else 0.0
+        return float(a @ np.array([x[self.v0 + p], x[self.j0 + p], g, 1.0]))
 
-    def _gdot(self, x: FloatArray, dx: FloatArray) -> FloatArray:
-        """ġ_p of every pair from q̈ (docs/model.md (3.3))."""
-        b = self.system.basis
-        es, ec = b.end_slopes, b.end_coef
-        ype, ydpe, yddpe = es @ x[self._q], es @ x[self._qd], es @ dx[self._qd]
-        if self.system.flag.coupling == "cubic":
-            return ec @ ((1.0 + 0.5 * ype**2) * yddpe + ype * ydpe**2)
-        return ec @ yddpe
+    def _event(self, p: int, a: FloatArray, _t: float, y: FloatArray) -> float:
+        return self.signal(p, a, y)
 
-    def _theta(self, p: int) -> bool:
-        law = self.circuits[p].switch
-        return law is not None and law.trigger == "theta"
-
-    # -- the trigger signal ------------------------------------------------------
-    def trigger_signal(self, p: int, x: FloatArray) -> float:
-        """g_p (``"theta"``) or dv_p/dt in mode 0 (``"voltage"``)."""
-        g = float(self._electrode(x)["g"][p])
-        if self._theta(p):
-            return g
-        return float(self.circuits[p].flow[0][0] @ self._w(p, x, g))
-
-    def trigger_rate(self, p: int, x: FloatArray) -> float:
-        """Time derivative of :meth:`trigger_signal` (its sign gives max/min)."""
+    def rate(self, p: int, a: FloatArray, x: FloatArray) -> float:
+        """d(a·w)/dt of pair p in its current mode, ġ_p from q̈ (docs/model.md §3)."""
         dx = self.rhs(x)
-        gdot = float(self._gdot(x, dx)[p])
-        if self._theta(p):
-            return gdot
-        f = self.circuits[p].flow[0][0]
-        return float(f[0] * dx[self.v0 + p] + f[1] * dx[self.j0 + p] + f[2] * gdot)
+        gdot = 0.0
+        if a[2] != 0.0:
+            es, ec = self.system.basis.end_slopes, self.system.basis.end_coef
+            ype, ydpe, yddpe = es @ x[self._q], es @ x[self._qd], es @ dx[self._qd]
+            if self.system.flag.coupling == "cubic":
+                gdot = float(ec[p] @ ((1.0 + 0.5 * ype**2) * yddpe + ype * ydpe**2))
+            else:
+                gdot = float(ec[p] @ yddpe)
+        return float(a[0] * dx[self.v0 + p] + a[1] * dx[self.j0 + p] + a[2] * gdot)
 
-    def trigger_value(self, p: int, x: FloatArray) -> float:
-        """Δθ_p or v_p, the value the hysteresis compares."""
-        if self._theta(p):
-            return float(self._electrode(x)["dtheta"][p])
-        return float(x[self.v0 + p])
+    def _out(self, p: int, guard: int) -> list[tuple[int, Transition]]:
+        """The transitions with ``guard`` out of pair p's current mode."""
+        m = self.mode[p]
+        trs = enumerate(self.circuits[p].transitions)
+        return [(k, tr) for k, tr in trs if tr.source == m and tr.guard == guard]
 
     def armed(self, p: int) -> bool:
         """Mode 0, a switching law, and no switch scheduled."""
-        return (
-            self.circuits[p].switch is not None
-            and self.mode[p] == 0
-            and self.law[p, _SCHED] == math.inf
-        )
-
-    # -- return guards -----------------------------------------------------------
-    def guard_signal(self, p: int, tr: Transition, x: FloatArray) -> float:
-        """a·w of a ``GUARD_RETURN`` transition."""
-        a = tr.signal
-        g = float(self._electrode(x)["g"][p]) if a[2] != 0.0 else 0.0
-        return float(a @ self._w(p, x, g))
-
-    def _returns(self, p: int) -> list[tuple[int, Transition]]:
-        m = int(self.mode[p])
-        return [
-            (k, tr)
-            for k, tr in enumerate(self.circuits[p].transitions)
-            if tr.source == m and tr.guard == GUARD_RETURN
-        ]
+        law = self.circuits[p].switch
+        return law is not None and self.mode[p] == 0 and self.law[p, _SCHED] == math.inf
 
     def _enter(self, p: int, x: FloatArray) -> None:
         """Directions of the return guards out of the mode pair p has just entered:
         a·w leaves (or starts from) zero with the sign of a·w or of d(a·w)/dt."""
-        for k, tr in self._returns(p):
-            s = self.guard_signal(p, tr, x)
+        for k, tr in self._out(p, GUARD_RETURN):
+            s = self.signal(p, tr.signal, x)
             if s == 0.0:
-                dx = self.rhs(x)
-                a = tr.signal
-                gdot = float(self._gdot(x, dx)[p]) if a[2] != 0.0 else 0.0
-                s = a[0] * dx[self.v0 + p] + a[1] * dx[self.j0 + p] + a[2] * gdot
+                s = self.rate(p, tr.signal, x)
             self.ret_dir[(p, k)] = -1.0 if s > 0.0 else 1.0
 
     def start(self, x: FloatArray) -> None:
@@ -218,98 +184,78 @@ class _Automata:
             self._enter(p, x)
 
     # -- events ------------------------------------------------------------------
-    def event_specs(
-        self, t: float, x: FloatArray, masks: dict[Key, tuple[float, float]]
-    ) -> list[Spec]:
+    def event_specs(self, t: float, x: FloatArray) -> list[Spec]:
         """The return guards and armed triggers of every pair (may add masks)."""
         specs: list[Spec] = []
         for p in range(self.n):
-            for k, tr in self._returns(p):
-                specs.append(
-                    (
-                        ("ret", p, k),
-                        lambda _t, y, p=p, tr=tr: self.guard_signal(p, tr, y),
-                        self.ret_dir[(p, k)],
-                        True,
-                    )
-                )
+            for k, tr in self._out(p, GUARD_RETURN):
+                ev = partial(self._event, p, tr.signal)
+                specs.append((("ret", p, k), ev, self.ret_dir[(p, k)], True))
             if not self.armed(p):
                 continue
             key: Key = ("trig", p, 0)
-            if key not in masks and self.trigger_signal(p, x) == 0.0:
+            a = self.a_trig[p]
+            if key not in self.masks and self.signal(p, a, x) == 0.0:
                 # a signal that starts exactly at zero (q̇ = 0 at t = 0) is not an
                 # extremum; the kernel ignores it too
-                rate = self.trigger_rate(p, x)
-                masks[key] = (t + _MASK_TIME, 1.0 if rate > 0.0 else -1.0)
+                sgn = 1.0 if self.rate(p, a, x) > 0.0 else -1.0
+                self.masks[key] = (t + _MASK_TIME, sgn)
             # a maximum (+1: signal decreasing through 0) must follow −1 and vice versa
-            direction = float(self.law[p, switching.SW_TYPE])
-            specs.append(
-                (key, lambda _t, y, p=p: self.trigger_signal(p, y), direction, True)
-            )
+            ev = partial(self._event, p, a)
+            specs.append((key, ev, float(self.law[p, _TYPE]), True))
         return specs
 
-    def on_trigger(
-        self,
-        p: int,
-        t: float,
-        x: FloatArray,
-        masks: dict[Key, tuple[float, float]],
-        events: list[list[float]],
-    ) -> None:
-        """An extremum of pair p's trigger signal stopped the integration at t."""
+    def on_trigger(self, p: int, t: float, x: FloatArray) -> None:
+        """An extremum of pair p's trigger signal stopped the integration at t:
+        the switching law decides; the switch acts now or is scheduled."""
         law, sw = self.law, self.circuits[p].switch
         assert sw is not None
-        last = float(law[p, switching.SW_TYPE])
+        last, a = float(law[p, _TYPE]), self.a_trig[p]
         if last != 0.0:
             typ = -last
         else:
-            typ = 1.0 if self.trigger_rate(p, x) < 0.0 else -1.0
-        val = self.trigger_value(p, x)
+            typ = 1.0 if self.rate(p, a, x) < 0.0 else -1.0
+        # the value the hysteresis compares: Δθ_p or v_p
+        val = self._electrode(x)["dtheta"][p] if self.theta[p] else x[self.v0 + p]
+        val = float(val)
         key: Key = ("trig", p, 0)
-        masks[key] = (t + _MASK_TIME, -typ)
-        ok = switching.accept_extremum(law, p, t, typ, val, sw.lockout, sw.hysteresis)
-        if not ok:
+        self.masks[key] = (t + _MASK_TIME, -typ)
+        if not switching.accept_extremum(
+            law, p, t, typ, val, sw.lockout, sw.hysteresis
+        ):
             return
         switching.commit_extremum(law, p, t, typ, val)
         if sw.delay > 0.0:
             law[p, _SCHED] = t + sw.delay
             return
-        before = self.trigger_signal(p, x)
-        self.apply_trigger(p, t, x, events)
-        if self.mode[p] == 0 and self.trigger_signal(p, x) != before:
-            masks.pop(key, None)  # the jump moved the signal off zero
+        before = self.signal(p, a, x)
+        self.apply_trigger(p, t, x)
+        if self.mode[p] == 0 and self.signal(p, a, x) != before:
+            self.masks.pop(key, None)  # the jump moved the signal off zero
 
-    def apply_trigger(
-        self, p: int, t: float, x: FloatArray, events: list[list[float]]
-    ) -> None:
+    def apply_trigger(self, p: int, t: float, x: FloatArray) -> None:
         """Apply the ``GUARD_TRIGGER`` transition out of pair p's mode to x in place."""
         self.law[p, _SCHED] = math.inf
-        m = int(self.mode[p])
-        trs = [
-            tr
-            for tr in self.circuits[p].transitions
-            if tr.source == m and tr.guard == GUARD_TRIGGER
-        ]
+        m, trs = int(self.mode[p]), self._out(p, GUARD_TRIGGER)
         if not trs:
             return
+        tr = trs[0][1]
         self.n_switch[p] += 1.0
         vb, eb = float(x[self.v0 + p]), float(x[self.sw0 + p])
-        loss = self._apply(p, trs[0], x)
-        if trs[0].target == m:
-            events.append([t, p, vb, float(x[self.v0 + p]), loss, EVENT_JUMP])
+        loss = self._apply(p, tr, x)
+        if tr.target == m:  # an ideal jump
+            self.events.append([t, p, vb, float(x[self.v0 + p]), loss, EVENT_JUMP])
         else:
             self.v_entry[p], self.e_entry[p] = vb, eb
         self._enter(p, x)
 
-    def on_return(
-        self, p: int, k: int, t: float, x: FloatArray, events: list[list[float]]
-    ) -> None:
+    def on_return(self, p: int, k: int, t: float, x: FloatArray) -> None:
         """Return guard k of pair p fired at t: its reset and target mode."""
         self._apply(p, self.circuits[p].transitions[k], x)
-        if self.mode[p] == 0:
+        if self.mode[p] == 0:  # the end of an excursion
             de = float(x[self.sw0 + p]) - self.e_entry[p]
             v = float(x[self.v0 + p])
-            events.append([t, p, self.v_entry[p], v, de, EVENT_CLOSE_END])
+            self.events.append([t, p, self.v_entry[p], v, de, EVENT_CLOSE_END])
         self._enter(p, x)
 
     def _apply(self, p: int, tr: Transition, x: FloatArray) -> float:
@@ -321,30 +267,22 @@ class _Automata:
         self.mode[p] = tr.target
         return loss
 
-    def run_scheduled(
-        self,
-        t: float,
-        x: FloatArray,
-        masks: dict[Key, tuple[float, float]],
-        events: list[list[float]],
-    ) -> None:
+    def run_scheduled(self, t: float, x: FloatArray) -> None:
         """Apply the delayed switches due at t."""
         for p in range(self.n):
             if self.law[p, _SCHED] <= t + 1e-12:
-                self.apply_trigger(p, t, x, events)
-                masks.pop(("trig", p, 0), None)
+                self.apply_trigger(p, t, x)
+                self.masks.pop(("trig", p, 0), None)
 
     def next_scheduled(self, t: float) -> float:
         """The earliest scheduled switch after t (inf if none)."""
         s = self.law[: self.n, _SCHED]
-        s = s[s > t]
-        return float(s.min()) if s.size else math.inf
+        return float(s[s > t].min(initial=math.inf))
 
     def idle(self) -> bool:
         """Every pair in mode 0 and no switch scheduled (saturation may stop)."""
-        return bool(
-            np.all(self.mode == 0) and np.all(self.law[: self.n, _SCHED] == math.inf)
-        )
+        sched = self.law[: self.n, _SCHED]
+        return bool(np.all(self.mode == 0) and np.all(sched == math.inf))
 
 
 def _close(a1: float, a0: float, p1: float, p0: float, tol: float) -> bool:
@@ -362,13 +300,10 @@ class _Cycles:
         self.rows: list[FloatArray] = []
         self.ymax, self.ymin = -1e300, 1e300
         self.conv_m = [0] * (MAX_PERIOD + 1)
-        self.period_m = 0
-        self.stationary = False
-        self.a_first = -1.0
+        self.period_m, self.stationary, self.a_first = 0, False, -1.0
 
     def note_y(self, val: float) -> None:
-        self.ymax = max(self.ymax, val)
-        self.ymin = min(self.ymin, val)
+        self.ymax, self.ymin = max(self.ymax, val), min(self.ymin, val)
 
     def _stats(self, k: int) -> tuple[float, float]:
         """A and P_e of the cycle ending at up-crossing k (k ≥ 1)."""
@@ -392,13 +327,12 @@ class _Cycles:
         a1, p1 = self._stats(nc)
         a0 = float(self.rows[nc - 1][1] - self.rows[nc - 1][2])
         # cycle k repeats cycle k − m, m = 1 … MAX_PERIOD (period-m cycles)
-        for m in range(1, MAX_PERIOD + 1):
-            if nc >= m + 1:
-                am, pm = self._stats(nc - m)
-                ok = _close(a1, am, p1, pm, opts.saturation_tol)
-                self.conv_m[m] = self.conv_m[m] + 1 if ok else 0
-                if self.conv_m[m] >= opts.saturation_cycles * m and self.period_m == 0:
-                    self.period_m = m
+        for m in range(1, min(MAX_PERIOD, nc - 1) + 1):
+            am, pm = self._stats(nc - m)
+            ok = _close(a1, am, p1, pm, opts.saturation_tol)
+            self.conv_m[m] = self.conv_m[m] + 1 if ok else 0
+            if self.conv_m[m] >= opts.saturation_cycles * m and self.period_m == 0:
+                self.period_m = m
         decayed = False
         if self.a_first < 0.0:
             self.a_first = a1
@@ -412,28 +346,23 @@ class _Cycles:
                 self.stationary = True
         return decayed
 
-    def table(self) -> FloatArray:
-        return np.array(self.rows).reshape(-1, 3 + self.n_acc + self.npair)
-
 
 class _Run:
     """One integration: segments of ``solve_ivp`` between terminal events."""
 
     def __init__(self, system: FlagSystem, opts: SolverOptions, x0: FloatArray):
         self.system, self.opts = system, opts
-        self.nm = system.n_modes
-        self.tip = system.basis.tip
-        self.auto = _Automata(system, lambda y: self.rhs(0.0, y))
+        self.nm, self.tip = system.n_modes, system.basis.tip
+        self.masks: Masks = {}
+        self.auto = _Automata(system, lambda y: self.rhs(0.0, y), self.masks)
         self.cycles = _Cycles(opts, system)
-        stride_dt = opts.dt * opts.record_stride
-        n_grid = math.floor(opts.t_max / stride_dt + 1e-9) + 1
-        self.grid = stride_dt * np.arange(n_grid)
-        self.t = 0.0
-        self.x = np.asarray(x0, float).copy()
+        assert opts.dt is not None  # resolved by simulate_scipy
+        self.dt = float(opts.dt)
+        stride_dt = self.dt * opts.record_stride
+        self.grid = stride_dt * np.arange(math.floor(opts.t_max / stride_dt + 1e-9) + 1)
+        self.t, self.x = 0.0, np.asarray(x0, float).copy()
         self.rec_t: list[FloatArray] = [np.array([0.0])]
         self.rec_x: list[FloatArray] = [self.x[None, :].copy()]
-        self.events: list[list[float]] = []
-        self.masks: dict[Key, tuple[float, float]] = {}  # key -> (t_unmask, sign)
 
     def rhs(self, t: float, x: FloatArray) -> FloatArray:
         try:
@@ -450,27 +379,26 @@ class _Run:
         return self.opts.blowup_amplitude - big
 
     def run(self) -> Solution:
-        opts = self.opts
-        stop: Status | None = None
+        opts, stop = self.opts, None
         self.cycles.note_y(self._y1(self.x))
         try:
             self.auto.start(self.x)
         except _Singular:
             stop = Status.SINGULAR
-        while stop is None and self.t < opts.t_max - 1e-12 * opts.dt:
+        while stop is None and self.t < opts.t_max - 1e-12 * self.dt:
             try:
                 stop = self._segment()
             except _Singular:
                 stop = Status.SINGULAR
-        status = Status.T_MAX if stop is None else stop
+        n_cols = 3 + self.cycles.n_acc + self.cycles.npair
         return Solution(
             system=self.system,
             options=opts,
             t=np.concatenate(self.rec_t),
             x=np.concatenate(self.rec_x, axis=0),
-            cycles=self.cycles.table(),
-            events=np.array(self.events, dtype=float).reshape(-1, 6),
-            status=status,
+            cycles=np.array(self.cycles.rows).reshape(-1, n_cols),
+            events=np.array(self.auto.events, dtype=float).reshape(-1, 6),
+            status=Status.T_MAX if stop is None else stop,
             t_end=float(self.t),
             x_end=self.x,
             period_multiplicity=int(self.cycles.period_m),
@@ -483,33 +411,25 @@ class _Run:
             (("ext", 0, 0), lambda _t, y: float(tip @ y[nm : 2 * nm]), 0.0, False),
             (("blow", 0, 0), self._blow_signal, -1.0, True),
         ]
-        return specs + self.auto.event_specs(self.t, self.x, self.masks)
+        return specs + self.auto.event_specs(self.t, self.x)
 
     def _segment(self) -> Status | None:
         """Integrate to the next terminal event or segment end; a status to stop."""
         opts, t = self.opts, self.t
         specs = self._specs()
-        keys = [sp[0] for sp in specs]
         funs = [_make_event(f, d, term, self.masks.get(k)) for k, f, d, term in specs]
-        t_stop = opts.t_max
+        t_stop = min(opts.t_max, self.auto.next_scheduled(t))
         if t < opts.t_min:
             t_stop = min(t_stop, opts.t_min)
-        t_stop = min(t_stop, self.auto.next_scheduled(t))
         sel = (self.grid > t + 1e-12) & (self.grid <= t_stop + 1e-12)
         t_eval = np.clip(self.grid[sel], t, t_stop)
         # the segment end is always evaluated; dropped below unless on the grid
         end_on_grid = t_eval.size > 0 and t_eval[-1] == t_stop
         if not end_on_grid:
             t_eval = np.append(t_eval, t_stop)
+        tol = {"rtol": opts.rtol, "atol": 1e-3 * opts.rtol}
         res = solve_ivp(
-            self.rhs,
-            (t, t_stop),
-            self.x,
-            method="DOP853",
-            rtol=opts.rtol,
-            atol=1e-3 * opts.rtol,
-            t_eval=t_eval,
-            events=funs,
+            self.rhs, (t, t_stop), self.x, "DOP853", t_eval=t_eval, events=funs, **tol
         )
         res_t = np.asarray(res.t, dtype=float).reshape(-1)
         res_y = np.asarray(res.y, dtype=float).reshape(self.system.n_state, -1)
@@ -520,27 +440,25 @@ class _Run:
         if res.status == -1:
             # step size collapsed: blow-up if the state was growing out of range
             last = res_y[:, -1] if res_y.shape[1] else self.x
-            big = (
-                not np.all(np.isfinite(last))
-                or np.max(np.abs(last[: 2 * self.nm])) > 0.5 * opts.blowup_amplitude
+            big = not np.all(np.isfinite(last)) or (
+                np.max(np.abs(last[: 2 * self.nm])) > 0.5 * opts.blowup_amplitude
             )
             return Status.BLEW_UP if big else Status.SINGULAR
-        # non-terminal events: extrema of y(1) up to the stop
-        for ye in res.y_events[keys.index(("ext", 0, 0))]:
+        for ye in res.y_events[1]:  # ("ext", 0, 0): the extrema of y(1) to the stop
             self.cycles.note_y(self._y1(ye))
         fired: Key | None = None
-        t_new, x_new = t_stop, res_y[:, -1]
-        if res.status == 1:
-            best = math.inf
-            for k, key in enumerate(keys):
-                if specs[k][3] and res.t_events[k].size:
-                    te = float(res.t_events[k][-1])
-                    if te < best:
-                        best, fired, x_new = te, key, res.y_events[k][-1]
-            t_new = best
-        self.t, self.x = t_new, np.array(x_new, dtype=float)
+        t_new, x_new = t_stop, None
+        if res.status == 1:  # the earliest terminal event
+            t_new = math.inf
+            for k, (key, _f, _d, terminal) in enumerate(specs):
+                if terminal and res.t_events[k].size and res.t_events[k][-1] < t_new:
+                    t_new, fired = float(res.t_events[k][-1]), key
+                    x_new = res.y_events[k][-1]
+        self.t = t_new
+        self.x = np.array(res_y[:, -1] if x_new is None else x_new, dtype=float)
         self.cycles.note_y(self._y1(self.x))
-        self.masks = {k: m for k, m in self.masks.items() if m[0] > self.t}
+        for old in [key for key, m in self.masks.items() if m[0] <= self.t]:
+            del self.masks[old]  # in place: the automata share this dict
         return self._handle(fired)
 
     def _handle(self, fired: Key | None) -> Status | None:
@@ -555,10 +473,10 @@ class _Run:
                 decayed = cyc.record(t, x, auto.n_switch)
                 self.masks[fired] = (t + _MASK_TIME, 1.0)
             elif what == "ret":
-                auto.on_return(p, k, t, x, self.events)
+                auto.on_return(p, k, t, x)
             elif what == "trig":
-                auto.on_trigger(p, t, x, self.masks, self.events)
-        auto.run_scheduled(t, x, self.masks, self.events)
+                auto.on_trigger(p, t, x)
+        auto.run_scheduled(t, x)
         if decayed:
             return Status.DECAYED
         if (cyc.period_m > 0 or cyc.stationary) and t >= self.opts.t_min:
@@ -573,8 +491,7 @@ def simulate_scipy(system: FlagSystem, opts: SolverOptions, x0: FloatArray) -> S
     Parameters
     ----------
     system
-        The flag and its electrode pairs (their circuits' automata,
-        ``system.circuits``).
+        The flag and its electrode pairs (their automata, ``system.circuits``).
     opts
         Solver options (``dt`` and ``record_stride`` define the output grid,
         ``rtol`` the accuracy; saturation, decay and blow-up criteria as for
