@@ -1,10 +1,15 @@
 """Linear stability of the coupled flag (docs/model.md §7.6–§7.7).
 
-Linearised Galerkin system (docs/model.md (7.12)), resistive loads on every pair
-(an SSHI pair is linearised as its resistive load: switching is nonlinear):
+Linearised Galerkin system (docs/model.md (7.12)), each pair's circuit in its
+mode 0 (its automaton's flow, docs/model.md (5.15); a switched circuit is
+linearised with its switch open: switching is nonlinear):
 
     (1 + 𝓜) q̈ + 2𝓜 B q̇ + (Λ⁴/U*² + 𝓜 C) q − (α/U*) Σ_p χ_p v_p = 0,
-    v̇_p + v_p/β_p + (α/(U* ℓ_p)) χ_pᵀ q̇ = 0.
+    ż_p = F_p[:, :2] z_p + F_p[:, 2] χ_pᵀ q̇,
+
+which for the resistive load is v̇_p + v_p/β_p + (α/(U* ℓ_p)) χ_pᵀ q̇ = 0. Only the
+states a circuit uses in mode 0 enter (v always; j where its row or column of
+F is non-zero), so a one-state circuit adds no spurious neutral mode.
 
 The drag is quadratic, so the threshold does not depend on C_d.
 """
@@ -55,23 +60,36 @@ def linear_matrix(
         if basis is not None
         else build_basis(flag.n_modes, pairs, flag.quad_nodes)
     )
-    n, p = flag.n_modes, len(pairs)
+    n = flag.n_modes
     Mc = flag.added_mass
     m = 1.0 + Mc
     K = np.diag(b.lam4) / flag.u_star**2 + Mc * b.C
     Cd = 2.0 * Mc * b.B
     chi = b.linear_coupling()  # (P, N)
-    kc = np.array([pr.circuit.alpha / flag.u_star for pr in pairs])
-    beta = np.array([pr.circuit.beta for pr in pairs])
-    ell = b.ell
-    A = np.zeros((2 * n + p, 2 * n + p))
+    circuits = [
+        pr.circuit.hybrid(u_star=flag.u_star, ell=float(b.ell[k]))
+        for k, pr in enumerate(pairs)
+    ]
+    flows = [c.flow_matrix(0) for c in circuits]
+    active = [
+        [k for k in (0, 1) if k == 0 or np.any(f[k, :3] != 0) or np.any(f[:, k] != 0)]
+        for f in flows
+    ]
+    n_el = sum(len(a) for a in active)
+    A = np.zeros((2 * n + n_el, 2 * n + n_el))
     A[:n, n : 2 * n] = np.eye(n)
     A[n : 2 * n, :n] = -K / m
     A[n : 2 * n, n : 2 * n] = -Cd / m
-    if p:
-        A[n : 2 * n, 2 * n :] = (chi.T * kc) / m
-        A[2 * n :, n : 2 * n] = -(kc / ell)[:, None] * chi
-        A[2 * n :, 2 * n :] = -np.diag(1.0 / beta)
+    row = 2 * n
+    for p, (c, f, act) in enumerate(zip(circuits, flows, active, strict=True)):
+        idx = [row + a for a in range(len(act))]
+        # the pair's moment on the flag, −(α/U*) v_p χ_p, moved to the right
+        A[n : 2 * n, idx[0]] = (chi[p] * c.coupling) / m
+        for r, kr in zip(idx, act, strict=True):
+            A[r, n : 2 * n] = f[kr, 2] * chi[p]
+            for col, kc in zip(idx, act, strict=True):
+                A[r, col] = f[kr, kc]
+        row += len(act)
     return A
 
 
@@ -170,6 +188,7 @@ def critical_velocity(
     True
     """
     from scipy.optimize import brentq  # lazy: keep import light
+
     check_range(
         "step",
         step,
