@@ -147,7 +147,9 @@ def plot_fig2(ds: Any) -> Any:
                 textcoords="offset points",
                 color=col,
             )
-    ax.plot([], [], "k:", lw=0.9, label="weak-coupling closed form (docs/model.md (7.8), (5.12))")
+    ax.plot(
+        [], [], "k:", lw=0.9, label="weak-coupling closed form (docs/model.md (7.8))"
+    )
     ax.plot([], [], "*", color="0.3", ms=10, label="optimum (refined)")
     ax.set_xscale("log")
     ax.set_xlabel(r"$\beta$")

@@ -49,6 +49,7 @@ from piezoflag.circuits.registry import Circuit
 from piezoflag.circuits.sshi import SSHICircuit, p_sshi, sshi_optimum
 from piezoflag.circuits.sshi_rlc import SSHIRLCCircuit
 from piezoflag.circuits.standard import StandardCircuit, p_standard
+from piezoflag.model.layout import StateLayout
 from piezoflag.model.modes import mode_shapes
 from piezoflag.params.flag import FlagParams
 from piezoflag.params.options import SolverOptions
@@ -512,7 +513,7 @@ class _Objective:
 def _extend_state(lc: LimitCycle, flag: FlagParams, n_pairs: int) -> FloatArray:
     """State for ``n_pairs`` pairs starting from another run's (q, q̇), v = 0."""
     n = flag.n_modes
-    x = np.zeros(2 * n + 4 * n_pairs + 2)
+    x = np.zeros(StateLayout(n, n_pairs).n_state)
     x[: 2 * n] = lc.solution.x_end[: 2 * n]
     return x
 

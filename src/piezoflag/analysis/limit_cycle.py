@@ -264,12 +264,8 @@ def analyse(
     cyc = sol.cycles
     blew = sol.status in (Status.BLEW_UP, Status.SINGULAR)
     decayed = sol.status is Status.DECAYED
-    inv = tuple(
-        float(p.circuit.gamma_inv)
-        if isinstance(p.circuit, SSHICircuit | SSHIRLCCircuit)
-        else math.nan
-        for p in sysm.pairs
-    )
+    # γ of the switched circuits that invert (NaN for the others)
+    inv = tuple(float(getattr(p.circuit, "gamma_inv", math.nan)) for p in sysm.pairs)
     nan = math.nan
     # average over whole super-periods of a period-m cycle, or over the two
     # stationarity windows of a non-periodic regime
@@ -315,11 +311,14 @@ def analyse(
     if amplitude == "half":
         A *= 0.5
     d = (last - first) / T
-    n_acc = 2 + 2 * P
-    p_fluid, p_drag = float(d[3]), float(d[4])
-    p_pair = tuple(float(x) for x in d[5 : 5 + P])
-    sw_pair = tuple(float(x) for x in d[5 + P : 5 + 2 * P])
-    counts = (last[3 + n_acc :] - first[3 + n_acc :]) / K
+    # cycle columns: t, max y(1), min y(1), the energy integrals of the state
+    # from E_fluid on, then the switch counts
+    lay = sysm.layout
+    col = 3 - lay.base
+    p_fluid, p_drag = float(d[col + lay.base]), float(d[col + lay.base + 1])
+    p_pair = tuple(float(x) for x in d[col + lay.harv0 : col + lay.harv0 + P])
+    sw_pair = tuple(float(x) for x in d[col + lay.switch0 : col + lay.switch0 + P])
+    counts = (last[3 + lay.n_acc :] - first[3 + lay.n_acc :]) / K
     pe = float(sum(p_pair))
     ps = float(sum(sw_pair))
     eta = pe / (0.5 * sysm.flag.m_star * A) if A > 0 and sysm.flag.m_star > 0 else nan

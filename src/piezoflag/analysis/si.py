@@ -5,7 +5,6 @@ from __future__ import annotations
 from typing import Any
 
 from piezoflag.case.device import Device
-from piezoflag.circuits.sshi_rlc import SSHIRLCCircuit
 
 __all__ = ["to_si"]
 
@@ -37,6 +36,6 @@ def to_si(result: Any, device: Device) -> dict[str, float]:
         out["voltage_peak_v"] = float(abs(v[win]).max() * sc["voltage_v"])
         c = sysm.pairs[0].circuit
         out["resistance_ohm"] = device.resistance_for(c.beta)
-        if isinstance(c, SSHIRLCCircuit):
+        if getattr(c, "gamma", None) is not None:  # a resolved inductive switch
             out["inductance_h"] = device.inductance_for(c.gamma)
     return out

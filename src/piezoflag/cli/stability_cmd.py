@@ -20,7 +20,8 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     p = sub.add_parser(
         "stability",
         help="critical velocity U*_c (or the leading eigenvalue at --u-star)",
-        description="Linear stability (docs/model.md §7.6–§7.7) with resistive loads. Without "
+        description="Linear stability (docs/model.md §7.6–§7.7), switches open. "
+        "Without "
         "--u-star: scan U* from low values and refine the first crossing "
         "(prints u_star_c, omega_c). With --u-star: the leading eigenvalue.",
     )

@@ -80,7 +80,7 @@ class GalerkinBasis:
         return self.lam**4
 
     def inertia_tensor(self) -> FloatArray:
-        """G_ijkl = ∫_0^1 Φ_ij(s) Φ_kl(s) ds, shape (N, N, N, N) (docs/model.md §4.2)."""
+        """G_ijkl = ∫_0^1 Φ_ij Φ_kl ds, shape (N, N, N, N) (docs/model.md §4.2)."""
         return np.einsum("ijm,klm,m->ijkl", self.Phi, self.Phi, self.w)
 
     def linear_coupling(self) -> FloatArray:

@@ -35,7 +35,7 @@ def electrode_terms(
     D: FloatArray,
     aux: FloatArray,
 ) -> None:  # pragma: no cover - compiled
-    """Fill the end values ``ends`` (y'_e, factor, ẏ'_e), D_p and (g_p, Δθ_p) in ``aux``.
+    """Fill the end values ``ends`` (y'_e, factor, ẏ'_e), D_p and g_p, Δθ_p.
 
     ``ends`` has shape (3 n_ends,); ``aux`` holds (g, ġ, Δθ), P values each.
     """
@@ -78,7 +78,7 @@ def electrode_rates(
     ends: FloatArray,
     aux: FloatArray,
 ) -> None:  # pragma: no cover - compiled
-    """Fill ġ_p into ``aux[P:2P]`` from q̈ and the end values of :func:`electrode_terms`."""
+    """Fill ġ_p into ``aux[P:2P]`` from q̈ and the end values of the step."""
     n = qdd.shape[0]
     ne = end_slopes.shape[0]
     npair = end_coef.shape[0]

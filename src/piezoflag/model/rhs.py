@@ -198,7 +198,7 @@ def _linear_forces(
 def _nonlinear_forces(
     model: Any, work: Any, F: Any, M: Any
 ) -> float:  # pragma: no cover
-    """Cubic bending, LAEBT and solid inertia into F and 𝕄; returns the node fluid power.
+    """Cubic bending, LAEBT and solid inertia into F and 𝕄; returns the fluid power.
 
     Expects the node fields, Y, ẋ₂, ẍ₂ᵛ and the drag weights (row 6) in ``work``.
     """
@@ -375,7 +375,7 @@ def deriv(
     mf_power = _mass_fluid_power(qd, qdd, model, work, nonlinear)
     dx[base] = -(mf_power + lin_fluid_power + drag_power + fluid_power_nodes)
     dx[base + 1] = -drag_power
-    # circuits: dz/dt = F[mode] w, harvested and dissipated powers (docs/model.md (5.15))
+    # circuits: dz/dt = F[mode] w and the harvested and dissipated powers, (5.15)
     for p in range(npair):
         row = ctab[p]
         md = mode[p]

@@ -169,7 +169,7 @@ class FlagSystem:
     def compiled_rhs(
         self, x: FloatArray, mode: Sequence[int] | None = None
     ) -> tuple[FloatArray, FloatArray]:
-        """dX/dt and (g, ġ, Δθ) per pair from the compiled :func:`~piezoflag.model.rhs.deriv`.
+        """dX/dt and (g, ġ, Δθ) per pair from the compiled right-hand side.
 
         For tests and benchmarks; raises ``LinAlgError`` on a singular mass matrix.
         """

@@ -39,7 +39,8 @@ class FlagParams:
         Keep the O(y³) terms (docs/model.md §4.3). ``False`` keeps the linear terms
         plus the quadratic drag.
     coupling
-        ``"cubic"``: Δθ_p = [y' + y'³/6] and its exact derivative D_p (docs/model.md (3.5)); ``"linear"``: Δθ_p = [y'].
+        ``"cubic"``: Δθ_p = [y' + y'³/6] and its exact derivative D_p
+        (docs/model.md (3.5)); ``"linear"``: Δθ_p = [y'].
     n_quad
         Number of Gauss–Legendre nodes for the modal integrals; ``None`` picks
         ``max(40, 6 N)``. docs/model.md §4.2 suggests 120–200 for N ≤ 12; measured

@@ -41,6 +41,7 @@ from piezoflag._version import __version__
 from piezoflag.analysis.limit_cycle import CONVENTIONS, params_dict
 from piezoflag.case.toml import Case, load_case
 from piezoflag.circuits.electrode import ElectrodePair
+from piezoflag.model.layout import StateLayout
 from piezoflag.params.flag import FlagParams
 from piezoflag.params.options import SolverOptions
 from piezoflag.sweeps.executors import (
@@ -147,7 +148,7 @@ def _n_state(flag: FlagParams, n_pairs: int, spec: SweepSpec) -> int:
     for a in spec.axes:
         if a.target == ("flag", "n_modes"):
             n = max(n, *(int(v) for v in a.values))
-    return 2 * n + 4 * n_pairs + 2
+    return StateLayout(n, n_pairs).n_state
 
 
 def _next_x0(spec: SweepSpec, rec: Mapping[str, Any]) -> np.ndarray | None:

@@ -19,7 +19,7 @@ Scratch = namedtuple("Scratch", "k2 k3 k4 xt aux work")
 def rk4_step(
     x: Any, k1: Any, h: float, mode: Any, out: Any, model: Any, scratch: Any
 ) -> bool:  # pragma: no cover - compiled
-    """``out`` = x advanced by h, given k1 = f(x); False if the mass matrix is singular."""
+    """``out`` = x advanced by h, given k1 = f(x); False on a singular mass matrix."""
     n = x.size
     k2, k3, k4, xt, aux, work = (
         scratch.k2,
