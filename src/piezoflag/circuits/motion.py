@@ -123,6 +123,7 @@ class SampledMotion:
 
     def __post_init__(self) -> None:
         from scipy.interpolate import CubicSpline  # lazy: keep import light
+
         t = np.asarray(self.t, dtype=float)
         th = np.asarray(self.theta, dtype=float)
         if t.ndim != 1 or th.ndim != 1 or t.shape != th.shape:

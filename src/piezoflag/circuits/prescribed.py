@@ -1,34 +1,32 @@
-"""Standard and SSHI circuits driven by a prescribed motion (no flag dynamics).
+"""A circuit driven by a prescribed motion θ(t) (no flag dynamics).
 
-Equations, in the flag's non-dimensional units (MODEL.md (2.4), (5.4), (5.5)),
-with ``k = α/(U* ℓ)`` and θ the prescribed Δθ_p:
+The circuit is read only through its automaton
+(:class:`~piezoflag.circuits.hybrid.HybridCircuit`, from ``circuit.hybrid``):
+with g = dθ/dt of the motion and w = (v, j, g, 1), mode m flows as
+dz/dt = F[m] w, harvests wᵀH[m]w and dissipates wᵀL[m]w; the input power is
+−(α/U*) g v (α/U* the automaton's ``coupling``); the switching law of
+:mod:`piezoflag.circuits.switching` accepts the extrema (of θ or of v) that
+fire the ``GUARD_TRIGGER`` transition out of mode 0, and a mode's
+``GUARD_RETURN`` transition fires when its signal a·w returns to zero.
+Jumps apply their reset and book their energies z⁻ᵀJz⁻.
 
-* switch open: ``dv/dt = −v/β − k dθ/dt``;
-* ideal SSHI (``SSHICircuit``): ``v → −γ v`` at each accepted trigger;
-* resolved switch (``SSHIRLCCircuit``), while closed:
-  ``dv/dt = −v/β − k dθ/dt − j``, ``dj/dt = Γ² v − 2ζΓ j``; the switch closes
-  at the trigger and opens when j returns to zero.
+Energy identity (the bookkeeping of docs/model.md §8.2)::
 
-Energy identity (the bookkeeping of MODEL.md §7.2, CIRCUITS.md §3.4)::
+    d/dt[½ zᵀWz] = −(α/U*) θ̇ v − wᵀHw − wᵀLw   (+ jumps)
 
-    d/dt[½ ℓ v² + ℓ j²/(2Γ²)] = −ℓ v²/β − (α/U*) v θ̇ − ℓ (2ζ/Γ) j²
-
-so the harvested power is ``P = ℓ ⟨v²⟩/β``, the power drawn from the
-structure ``P_in = −(α/U*) ⟨θ̇ v⟩`` and the switch loss is ``½ ℓ (1−γ²) v⁻²``
-per ideal switch or ``ℓ (2ζ/Γ) ∫ j² dt`` (the r I² loss, r = 2ζ/Γ) per
-resolved closure. With U* = ℓ = 1 this is CIRCUITS.md's circuit (C = 1), and
-P = α² θ₀² ω p(x) for a sine motion.
+so the result reports the harvested power, the power drawn from the structure
+``P_in = −(α/U*) ⟨θ̇ v⟩``, the dissipated power and the residual of this
+balance. With U* = ℓ = 1 the standard load gives P = α² θ₀² ω p(x).
 
 Two propagators advance the state between events:
 
-* ``"exact"`` (sine motion): the linear ODE is solved in closed form on each
-  segment (forced harmonic + eigen-exponentials) and every energy integral is
-  an exact sum of exponential integrals; switch and current-zero instants are
-  roots of closed-form functions (``brentq``).
-* ``"ode"`` (any motion): ``solve_ivp`` DOP853 with energy accumulators and
-  events, for sampled records.
+* ``"exact"`` (sine motion, :mod:`.exact`): each segment is a closed-form sum of
+  exponentials and every energy integral an exact sum of exponential
+  integrals; guard and peak instants are roots of such sums (``brentq``);
+* ``"ode"`` (any motion, :mod:`.ode`): ``solve_ivp`` DOP853 with energy
+  accumulators and events, for sampled records.
 
-Names: ``t`` time, ``v`` voltage, ``j`` inductor current (scaled),
+Names: ``t`` time, ``z`` = (v, j) the state (v voltage, j second state),
 ``theta`` prescribed rotation.
 """
 
@@ -41,16 +39,17 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from piezoflag.circuits.exact import ExactPropagator
+from piezoflag.circuits.hybrid import HybridCircuit, Transition
 from piezoflag.circuits.motion import SampledMotion, SineMotion
+from piezoflag.circuits.ode import OdePropagator
 from piezoflag.circuits.propagators import (
-    Propagator,
+    LawState,
     Segment,
-    accepted_extrema,
     cycle_boundaries,
+    has_second_state,
+    trigger_transition,
 )
-from piezoflag.circuits.sshi import SSHICircuit, p_sshi
-from piezoflag.circuits.sshi_rlc import SSHIRLCCircuit
-from piezoflag.circuits.standard import StandardCircuit, p_standard
 from piezoflag.errors import check_range
 
 __all__ = [
@@ -103,11 +102,12 @@ class PrescribedResult:
     Attributes
     ----------
     power
-        Harvested power P = ℓ ⟨v²⟩/β over the averaging window.
+        Harvested power over the averaging window (⟨wᵀHw⟩ plus the jumps'
+        harvest; ℓ ⟨v²⟩/β for a resistive load).
     power_in
         Power drawn from the structure, −(α/U*) ⟨θ̇ v⟩.
     switch_loss
-        Mean power dissipated in the switch branch.
+        Mean power dissipated (⟨wᵀLw⟩ plus the jumps' losses: the switch).
     energy_residual
         (ΔE_in − ΔE_harvest − ΔE_loss − ΔE_stored)/ΔE_in over the window.
     switches
@@ -117,8 +117,8 @@ class PrescribedResult:
     n_switches_total
         Switchings over the whole run.
     t, theta, v, j
-        Time series over the window; ``j`` is ``None`` without a resolved
-        switch. Jumps appear as repeated times.
+        Time series over the window; ``j`` is ``None`` for a circuit whose
+        second state never moves. Jumps appear as repeated times.
     averaging_time
         Length of the averaging window.
     n_periods_run
@@ -130,7 +130,7 @@ class PrescribedResult:
     method
         ``"exact"`` or ``"ode"``.
     circuit_kind
-        ``"standard"``, ``"sshi"`` or ``"sshi-rlc"``.
+        The automaton's ``kind`` (``"standard"``, ``"sshi"``, ``"sshi-rlc"``…).
     message
         Human-readable status.
     """
@@ -193,10 +193,11 @@ class PrescribedResult:
 def power_scale(
     circuit: Any, motion: SineMotion, *, u_star: float = 1.0, ell: float = 1.0
 ) -> float:
-    """Power scale α² θ₀² ω/(U*² ℓ) such that P = scale × p(x) (MODEL.md (6.2)).
+    """Power scale α² θ₀² ω/(U*² ℓ) such that P = scale × p(x) (docs/model.md (5.7)).
 
     Examples
     --------
+    >>> from piezoflag.circuits.standard import StandardCircuit
     >>> power_scale(StandardCircuit(alpha=1.0, beta=1.0), SineMotion(theta0=0.5,
     ...     omega=2.0), u_star=2.0)
     0.125
@@ -209,33 +210,28 @@ def closed_form_power(
 ) -> float | None:
     """Exact harvested power where a closed form exists, else ``None``.
 
-    Standard load (CIRCUITS.md §2.1) or ideal SSHI with the θ trigger and no
-    delay (§2.2), under a :class:`SineMotion`.
+    Asks the circuit (``circuit.closed_form(..., exact=True)``) under a
+    :class:`SineMotion`: the standard load, the ideal SSHI with the θ trigger
+    and no delay; ``None`` for a record, for a circuit without a closed form
+    or whose closed form is only a limit (sshi-rlc: Γ → ∞).
 
     Examples
     --------
+    >>> from piezoflag.circuits.standard import StandardCircuit
     >>> c = StandardCircuit(alpha=1.0, beta=1.0)
     >>> closed_form_power(c, SineMotion(theta0=1.0, omega=1.0))
     0.25
     """
-    if not isinstance(motion, SineMotion):
+    if not isinstance(motion, SineMotion) or not hasattr(circuit, "closed_form"):
         return None
-    x = circuit.beta * motion.omega
-    if isinstance(circuit, StandardCircuit):
-        p = p_standard(x)
-    elif (
-        isinstance(circuit, SSHICircuit)
-        and circuit.trigger == "theta"
-        and circuit.switch_delay == 0.0
-    ):
-        p = p_sshi(x, circuit.gamma_inv)
-    else:
-        return None
-    return float(power_scale(circuit, motion, u_star=u_star, ell=ell) * p)
+    p = circuit.closed_form(
+        omega=motion.omega, theta0=motion.theta0, u_star=u_star, ell=ell, exact=True
+    )
+    return None if p is None else float(p)
 
 
 def simulate_prescribed(
-    circuit: StandardCircuit | SSHICircuit | SSHIRLCCircuit,
+    circuit: Any,
     motion: Motion,
     *,
     u_star: float = 1.0,
@@ -255,12 +251,14 @@ def simulate_prescribed(
     Parameters
     ----------
     circuit
-        :class:`~piezoflag.params.StandardCircuit`, ``SSHICircuit`` (ideal
-        jump, MODEL.md (5.4)) or ``SSHIRLCCircuit`` (resolved switch, (5.5)).
+        Any circuit parameters object whose ``hybrid(*, u_star, ell)`` returns
+        its :class:`~piezoflag.circuits.hybrid.HybridCircuit`
+        (:class:`~piezoflag.circuits.standard.StandardCircuit`, ``SSHICircuit``,
+        ``SSHIRLCCircuit``, or a new circuit); it is read only through it.
     motion
         :class:`~piezoflag.circuits.SineMotion` or ``SampledMotion``.
     u_star, ell
-        Reduced velocity U* and electrode length ℓ (MODEL.md (2.4)); the
+        Reduced velocity U* and electrode length ℓ (docs/model.md (5.1)); the
         coupling is α/(U* ℓ).
     n_periods
         Maximum number of cycles for a periodic motion (a record is always
@@ -296,15 +294,16 @@ def simulate_prescribed(
 
     Examples
     --------
-    >>> from piezoflag.params import SSHICircuit
+    >>> from piezoflag.circuits.sshi import SSHICircuit
     >>> c = SSHICircuit(alpha=1.0, beta=3.558334, q_i=1.9)
     >>> r = simulate_prescribed(c, SineMotion(theta0=1.0, omega=1.0))
     >>> round(r.power, 8), r.switches_per_period, r.converged
     (0.47927714, 2.0, True)
     """
-    if not isinstance(circuit, StandardCircuit | SSHICircuit | SSHIRLCCircuit):
+    if not callable(getattr(circuit, "hybrid", None)):
         raise TypeError(
-            "circuit must be a StandardCircuit, SSHICircuit or SSHIRLCCircuit "
+            "circuit must have a hybrid(*, u_star, ell) method, like "
+            "StandardCircuit, SSHICircuit or SSHIRLCCircuit "
             f"(got circuit={type(circuit).__name__})."
         )
     if not isinstance(motion, SineMotion | SampledMotion):
@@ -333,7 +332,6 @@ def simulate_prescribed(
         raise ValueError(
             "method='exact' needs a SineMotion (got a SampledMotion); use method='ode'."
         )
-    exact = periodic and method != "ode"
     n_avg = n_average if n_average is not None else (1 if periodic else 2)
     if isinstance(n_avg, bool) or not isinstance(n_avg, int) or n_avg < 1:
         raise ValueError(
@@ -345,201 +343,264 @@ def simulate_prescribed(
     check_range("rtol", rtol, low=1e-14, high=1e-3)
     check_range("atol", atol, low=0.0, high=1.0, low_open=True)
 
-    sim = Propagator(circuit, motion, u_star, ell, rtol, atol)
-    kind = circuit.kind
-    switching = kind != "standard"
-    trigger = getattr(circuit, "trigger", "theta")
-    delay = getattr(circuit, "switch_delay", 0.0)
-    gam = circuit.gamma_inv if kind == "sshi" else 0.0
-    prop_open = sim.exact_open if exact else sim.ode_open
-    prop_closed = sim.exact_closed if exact else sim.ode_closed
-
-    t = 0.0 if periodic else float(motion.t[0])
-    t_stop = motion.t_end
-    theta_scale = motion.theta0 if periodic else float(np.max(np.abs(motion.theta)))
-    vscale = max(sim.k * theta_scale, 1e-300)
-    v, j, mode = float(v0), 0.0, "open"
-    e = np.zeros(3)  # cumulative harvested, input, loss
-    b_iter = cycle_boundaries(
-        motion,
-        t,
-        delay,
-        getattr(circuit, "lockout", 0.0),
-        getattr(circuit, "hysteresis", 0.5),
+    hc = circuit.hybrid(u_star=u_star, ell=ell)
+    exact = periodic and method != "ode"
+    prop: Any = (
+        ExactPropagator(hc, motion) if exact else OdePropagator(hc, motion, rtol, atol)
     )
-    next_b = next(b_iter)
-    sched = (
-        (
-            te + delay
-            for te, _, _ in accepted_extrema(
-                motion, t, circuit.lockout, circuit.hysteresis
-            )
+    run = _Run(hc, motion, prop, n_avg=n_avg, tol=tol, v0=float(v0))
+    run.loop(n_periods=n_periods, accelerate=accelerate)
+    return run.result(n_samples=n_samples, method="exact" if exact else "ode")
+
+
+class _Run:
+    """One prescribed-motion run of an automaton: state, energies, switch log,
+    the switching law and the cycle snapshots."""
+
+    def __init__(
+        self,
+        hc: HybridCircuit,
+        motion: Motion,
+        prop: Any,
+        *,
+        n_avg: int,
+        tol: float,
+        v0: float,
+    ) -> None:
+        self.hc, self.motion, self.prop = hc, motion, prop
+        self.n_avg, self.tol = n_avg, tol
+        self.periodic = isinstance(motion, SineMotion)
+        self.law = LawState(hc.switch)
+        self.k_trig = trigger_transition(hc) if hc.switch is not None else None
+        armed = self.k_trig is not None
+        self.theta_trig = armed and self.law.law.trigger == "theta"
+        self.volt_trig = armed and not self.theta_trig
+        self.t = 0.0 if self.periodic else float(motion.t[0])
+        self.t_stop = motion.t_end
+        self.z = np.array([v0, 0.0])
+        self.mode = 0
+        self.e = np.zeros(3)  # cumulative harvested, input, loss
+        self.ext = motion.extrema(self.t) if self.theta_trig else iter(())
+        self.next_ext = next(self.ext, None)
+        if self.theta_trig:  # the law sees the motion's whole history
+            self.law.observe(float(motion.theta_at(self.t)))
+        self.b_iter = cycle_boundaries(motion, self.t, hc.switch)
+        self.next_b = next(self.b_iter)
+        theta_scale = (
+            motion.theta0 if self.periodic else float(np.max(np.abs(motion.theta)))
         )
-        if switching and trigger == "theta"
-        else iter(())
-    )
-    next_sw = next(sched, math.inf)
-    pending = math.inf  # voltage trigger: detected peak + delay
-    s_last, t_last_sw = 0, -math.inf
-    sw_log: list[list[float]] = []  # [t_close, t_open, v_before, v_after, loss]
-    closing: list[float] | None = None
-    snaps: list[tuple[float, float, float, float, float, int]] = []  # boundary data
-    cycles_segs: list[list[Segment]] = [[]]
-    hist_v: list[float] = []
-    prev_p: float | None = None
-    n_good, converged, n_cycles = 0, False, 0
-    lockout = getattr(circuit, "lockout", 0.0)
+        self.vscale = max(abs(float(hc.flow[0][0, 2])) * theta_scale, 1e-300)
+        # switch log rows: [t_close, t_open, v_before, v_after, energy lost]
+        self.sw_log: list[list[float]] = []
+        self.closing: tuple[float, float, float] | None = None
+        self.snaps: list[tuple[float, float, float, float, float, int]] = []
+        self.cycles_segs: list[list[Segment]] = [[]]
+        self.hist_v: list[float] = []
+        self.prev_p: float | None = None
+        self.n_good, self.converged, self.n_cycles = 0, False, 0
 
-    def stored(vv: float, jj: float) -> float:
-        extra = jj * jj / (2 * sim.big_gamma**2) if sim.resolved else 0.0
-        return ell * (0.5 * vv * vv + extra)
+    def stored(self) -> float:
+        """½ zᵀWz, the energy stored in the circuit."""
+        return 0.5 * float(self.z @ self.hc.energy @ self.z)
 
-    def do_switch(tt: float) -> None:
-        nonlocal v, mode, closing, s_last, t_last_sw
-        s_last, t_last_sw = (1 if v > 0 else -1), tt
-        if kind == "sshi":
-            loss = 0.5 * ell * (1 - gam * gam) * v * v
-            e[2] += loss
-            sw_log.append([tt, tt, v, -gam * v, loss])
-            v = -gam * v
-        elif v != 0.0:
-            mode, closing = "closed", [tt, v, e[2]]
+    # -- jumps ---------------------------------------------------------------
+    def _jump(self, tr: Transition, *, forced: bool = False) -> tuple[float, float]:
+        """Apply ``tr``'s reset and book its energies; (v before, energy lost).
 
-    while True:
-        if mode == "open":
-            t_sw = next_sw if trigger == "theta" else pending
-            t_lim = min(t_sw, next_b, t_stop)
-            want_peak = switching and trigger == "voltage" and pending == math.inf
-            seg = prop_open(
-                t, v, t_lim, (-s_last, t_last_sw + lockout) if want_peak else None
-            )
+        A forced leave books as lost whatever stored energy its reset drops."""
+        z = self.z
+        harv = float(z @ tr.jump_harvest @ z)
+        loss = float(z @ tr.jump_loss @ z)
+        e_before, v_before = self.stored(), float(z[0])
+        self.z = np.asarray(tr.reset @ np.array([z[0], z[1], 1.0]), dtype=float)
+        if forced:
+            loss = e_before - self.stored() - harv
+        self.e += (harv, 0.0, loss)
+        self.mode = tr.target
+        return v_before, loss
+
+    def _fire(self) -> None:
+        """The switching law fires: the ``GUARD_TRIGGER`` transition of mode 0."""
+        assert self.k_trig is not None
+        self.law.clear()
+        e_loss = float(self.e[2])
+        tr = self.hc.transitions[self.k_trig]
+        v_before, loss = self._jump(tr)
+        if tr.target == 0:
+            self.sw_log.append([self.t, self.t, v_before, float(self.z[0]), loss])
         else:
-            t_lim = min(next_b, t_stop)
-            seg = prop_closed(t, v, j, t_lim)
-        e += (seg.e_harv, seg.e_in, seg.e_loss)
-        cycles_segs[-1].append(seg)
-        t, v, j = seg.t_end, seg.v_end, seg.j_end
-        if mode == "closed" and seg.reason in ("opened", "forced"):
-            if seg.reason == "forced":  # inductor energy dropped at a forced opening
-                e[2] += ell * j * j / (2 * sim.big_gamma**2)
-                j = 0.0
-            if closing is not None:
-                sw_log.append([closing[0], t, closing[1], v, e[2] - closing[2]])
-            mode, closing = "open", None
-            while next_sw <= t:  # triggers during a closure are ignored
-                next_sw = next(sched, math.inf)
-        elif mode == "open" and seg.reason == "limit" and t == t_sw:
-            if trigger == "theta":
-                next_sw = next(sched, math.inf)
-            else:
-                pending = math.inf
-            do_switch(t)
-        elif seg.reason == "peak":
-            if delay == 0.0:
-                do_switch(t)
-            else:
-                pending = t + delay
-        if t == next_b:
-            n_cycles += len(snaps) > 0
-            snaps.append((t, e[0], e[1], e[2], stored(v, j), len(sw_log)))
-            cycles_segs.append([])
-            del cycles_segs[: -(n_avg + 1)]
-            next_b = next(b_iter)
-            if len(snaps) >= 2:
-                p_c = (snaps[-1][1] - snaps[-2][1]) / (snaps[-1][0] - snaps[-2][0])
-                good = prev_p is not None and abs(p_c - prev_p) <= tol * max(
-                    abs(p_c), 1e-300
-                )
-                good = good and abs(v - hist_v[-1]) <= tol * vscale if hist_v else False
-                n_good = n_good + 1 if good else 0
-                prev_p = p_c
-            hist_v.append(v)
-            if periodic and n_good >= max(2, n_avg):
-                converged = True
-                break
-            if (
-                periodic
-                and accelerate
-                and mode == "open"
-                and len(hist_v) >= 3
-                and n_good == 0
-            ):
-                d1, d2 = hist_v[-2] - hist_v[-3], hist_v[-1] - hist_v[-2]
-                if d2 - d1 != 0.0 and abs(d2) > tol * vscale:
-                    v = hist_v[-1] - d2 * d2 / (d2 - d1)
-                    hist_v, prev_p = [v], None
-                    snaps = [(t, e[0], e[1], e[2], stored(v, j), len(sw_log))]
-            if periodic and n_cycles >= n_periods:
-                break
-        if t >= t_stop:
-            break
+            self.closing = (self.t, v_before, e_loss)
 
-    # averaging window: the last n_avg complete cycles
-    if len(snaps) < 2:
-        raise ValueError(
-            "the motion is too short: it must contain at least two complete cycles "
-            f"(got {max(len(snaps) - 1, 0)}); supply a longer record."
+    def _leave(self, *, forced: bool) -> None:
+        """The mode's ``GUARD_RETURN`` transition (or its forced leave)."""
+        k = self.prop.modes[self.mode].ret
+        self._jump(self.hc.transitions[k], forced=forced)
+        if self.mode == 0 and self.closing is not None:
+            t_c, v_c, e_c = self.closing
+            self.sw_log.append([t_c, self.t, v_c, float(self.z[0]), self.e[2] - e_c])
+            self.closing = None
+
+    def _extremum(self, t: float, typ: float, val: float) -> None:
+        """An extremum the law accepted: commit it; fire now or after the delay."""
+        self.law.commit(t, typ, val)
+        if self.law.law.delay == 0.0:
+            self._fire()
+
+    # -- main loop -----------------------------------------------------------
+    def _advance(self) -> Segment:
+        if self.mode != 0:
+            return self.prop.advance(
+                self.mode, self.t, self.z, min(self.next_b, self.t_stop)
+            )
+        t_ext = self.next_ext[0] if self.next_ext is not None else math.inf
+        t_lim = min(t_ext, self.law.scheduled, self.next_b, self.t_stop)
+        peak = self.law.accept if self.volt_trig else None
+        return self.prop.advance(0, self.t, self.z, t_lim, peak)
+
+    def _events(self, seg: Segment, mode: int) -> None:
+        """What ends a segment run in ``mode``: a guard return, an accepted
+        voltage peak, a scheduled switch or an extremum of θ."""
+        t = self.t
+        if seg.reason in ("return", "forced"):
+            self._leave(forced=seg.reason == "forced")
+        elif seg.reason == "peak":
+            assert seg.peak is not None
+            self._extremum(t, *seg.peak)
+        elif mode == 0 and t == self.law.scheduled:
+            self._fire()
+        if mode != 0:  # extrema while out of mode 0 cannot trigger; their values count
+            while self.next_ext is not None and self.next_ext[0] <= t:
+                self.law.observe(self.next_ext[1])
+                self.next_ext = next(self.ext, None)
+        elif self.mode == 0 and self.next_ext is not None and t == self.next_ext[0]:
+            te, th, typ = self.next_ext
+            self.next_ext = next(self.ext, None)
+            self.law.observe(th)
+            if self.law.accept(te, typ, th):
+                self._extremum(te, typ, th)
+
+    def loop(self, *, n_periods: int, accelerate: bool) -> None:
+        """Run to the periodic regime (sine) or to the end of the record."""
+        while True:
+            if self.mode == 0 and self.law.scheduled <= self.t:
+                self._fire()  # a delayed switch that came due out of mode 0
+            mode = self.mode
+            seg = self._advance()
+            self.e += (seg.e_harv, seg.e_in, seg.e_loss)
+            self.cycles_segs[-1].append(seg)
+            self.t, self.z = seg.t_end, np.array(seg.z_end, dtype=float)
+            self._events(seg, mode)
+            if self.t == self.next_b and self._boundary(n_periods, accelerate):
+                break
+            if self.t >= self.t_stop:
+                break
+
+    def _boundary(self, n_periods: int, accelerate: bool) -> bool:
+        """Snapshot at a cycle boundary, convergence test and Aitken step;
+        True when the run should stop."""
+        tol, e = self.tol, self.e
+        self.n_cycles += len(self.snaps) > 0
+        self.snaps.append((self.t, e[0], e[1], e[2], self.stored(), len(self.sw_log)))
+        self.cycles_segs.append([])
+        del self.cycles_segs[: -(self.n_avg + 1)]
+        self.next_b = next(self.b_iter)
+        v, snaps, hist_v = float(self.z[0]), self.snaps, self.hist_v
+        if len(snaps) >= 2:
+            p_c = (snaps[-1][1] - snaps[-2][1]) / (snaps[-1][0] - snaps[-2][0])
+            good = self.prev_p is not None and abs(p_c - self.prev_p) <= tol * max(
+                abs(p_c), 1e-300
+            )
+            if hist_v:
+                good = good and abs(v - hist_v[-1]) <= tol * self.vscale
+            else:
+                good = False
+            self.n_good = self.n_good + 1 if good else 0
+            self.prev_p = p_c
+        hist_v.append(v)
+        if not self.periodic:
+            return False
+        if self.n_good >= max(2, self.n_avg):
+            self.converged = True
+            return True
+        if accelerate and self.mode == 0 and len(hist_v) >= 3 and self.n_good == 0:
+            d1, d2 = hist_v[-2] - hist_v[-3], hist_v[-1] - hist_v[-2]
+            if d2 - d1 != 0.0 and abs(d2) > tol * self.vscale:
+                self.z[0] = hist_v[-1] - d2 * d2 / (d2 - d1)
+                self.hist_v, self.prev_p = [float(self.z[0])], None
+                self.snaps = [
+                    (self.t, e[0], e[1], e[2], self.stored(), len(self.sw_log))
+                ]
+        return self.n_cycles >= n_periods
+
+    # -- result ----------------------------------------------------------------
+    def _series(self, m: int, dt: float, n_samples: int) -> tuple[_F, _F, _F]:
+        """(t, v, j) over the last ``m`` cycles; jumps appear as repeated times."""
+        segs = [s for c in self.cycles_segs[-1 - m : -1] for s in c]
+        ts, vs, js = [], [], []
+        for s in segs:
+            nn = max(33, math.ceil(n_samples * m * (s.t_end - s.t0) / dt))
+            tt = np.linspace(s.t0, s.t_end, nn)
+            vv, jj = s.sample(tt)
+            ts.append(tt)
+            vs.append(vv)
+            js.append(jj)
+        if not ts:
+            return np.empty(0), np.empty(0), np.empty(0)
+        return np.concatenate(ts), np.concatenate(vs), np.concatenate(js)
+
+    def result(self, *, n_samples: int, method: str) -> PrescribedResult:
+        """The averaged regime over the last ``n_avg`` complete cycles."""
+        snaps, tol = self.snaps, self.tol
+        if len(snaps) < 2:
+            raise ValueError(
+                "the motion is too short: it must contain at least two complete "
+                f"cycles (got {max(len(snaps) - 1, 0)}); supply a longer record."
+            )
+        m = min(self.n_avg, len(snaps) - 1)
+        a, z = snaps[-1 - m], snaps[-1]
+        dt = float(z[0] - a[0])
+        d_h, d_in, d_l, d_s = (float(z[i] - a[i]) for i in range(1, 5))
+        converged = self.converged
+        if not self.periodic:
+            cyc = [
+                (snaps[i + 1][1] - snaps[i][1]) / (snaps[i + 1][0] - snaps[i][0])
+                for i in range(len(snaps) - 1)
+            ]
+            converged = len(cyc) >= 2 and abs(cyc[-1] - cyc[-2]) <= tol * max(
+                abs(cyc[-1]), 1e-300
+            )
+        logs = np.array(self.sw_log, dtype=float).reshape(-1, 5)
+        wl = logs[(logs[:, 0] >= a[0]) & (logs[:, 0] < z[0])]
+        switches = SwitchLog(
+            times=wl[:, 0],
+            t_open=wl[:, 1],
+            v_before=wl[:, 2],
+            v_after=wl[:, 3],
+            energy_lost=wl[:, 4],
         )
-    m = min(n_avg, len(snaps) - 1)
-    a, z = snaps[-1 - m], snaps[-1]
-    dt = float(z[0] - a[0])
-    d_h, d_in, d_l, d_s = (float(z[i] - a[i]) for i in range(1, 5))
-    resid = (d_in - d_h - d_l - d_s) / max(abs(d_in), 1e-300)
-    if not periodic:
-        cyc = [
-            (snaps[i + 1][1] - snaps[i][1]) / (snaps[i + 1][0] - snaps[i][0])
-            for i in range(len(snaps) - 1)
-        ]
-        converged = len(cyc) >= 2 and abs(cyc[-1] - cyc[-2]) <= tol * max(
-            abs(cyc[-1]), 1e-300
+        t_arr, v_arr, j_arr = self._series(m, dt, n_samples)
+        if converged:
+            msg = "periodic regime reached"
+        elif self.periodic:
+            msg = f"not converged to tol={tol:g} after {self.n_cycles} cycles"
+        else:
+            msg = f"record ended; last two cycles differ by more than tol={tol:g}"
+        return PrescribedResult(
+            power=d_h / dt,
+            power_in=d_in / dt,
+            switch_loss=d_l / dt,
+            energy_residual=(d_in - d_h - d_l - d_s) / max(abs(d_in), 1e-300),
+            switches=switches,
+            switches_per_period=len(switches) / m,
+            n_switches_total=len(self.sw_log),
+            t=t_arr,
+            theta=np.asarray(self.motion.theta_at(t_arr), dtype=float),
+            v=v_arr,
+            j=j_arr if has_second_state(self.hc) else None,
+            averaging_time=dt,
+            n_periods_run=self.n_cycles,
+            converged=bool(converged),
+            method=method,
+            circuit_kind=self.hc.kind,
+            message=msg,
         )
-    logs = np.array(sw_log, dtype=float).reshape(-1, 5)
-    in_win = (logs[:, 0] >= a[0]) & (logs[:, 0] < z[0])
-    wl = logs[in_win]
-    switches = SwitchLog(
-        times=wl[:, 0],
-        t_open=wl[:, 1],
-        v_before=wl[:, 2],
-        v_after=wl[:, 3],
-        energy_lost=wl[:, 4],
-    )
-    # time series over the window
-    segs = [s for c in cycles_segs[-1 - m : -1] for s in c]
-    ts, vs, js = [], [], []
-    for s in segs:
-        nn = max(33, math.ceil(n_samples * m * (s.t_end - s.t0) / dt))
-        tt = np.linspace(s.t0, s.t_end, nn)
-        vv, jj = s.sample(tt)
-        ts.append(tt)
-        vs.append(vv)
-        js.append(jj)
-    t_arr = np.concatenate(ts) if ts else np.empty(0)
-    theta_arr = np.asarray(motion.theta_at(t_arr), dtype=float)
-    msg = (
-        "periodic regime reached"
-        if converged
-        else (
-            f"not converged to tol={tol:g} after {n_cycles} cycles"
-            if periodic
-            else f"record ended; last two cycles differ by more than tol={tol:g}"
-        )
-    )
-    return PrescribedResult(
-        power=d_h / dt,
-        power_in=d_in / dt,
-        switch_loss=d_l / dt,
-        energy_residual=resid,
-        switches=switches,
-        switches_per_period=len(switches) / m,
-        n_switches_total=len(sw_log),
-        t=t_arr,
-        theta=theta_arr,
-        v=np.concatenate(vs) if vs else np.empty(0),
-        j=(np.concatenate(js) if js else np.empty(0)) if sim.resolved else None,
-        averaging_time=dt,
-        n_periods_run=n_cycles,
-        converged=bool(converged),
-        method="exact" if exact else "ode",
-        circuit_kind=kind,
-        message=msg,
-    )

@@ -38,6 +38,7 @@ from piezoflag.circuits.switching import (
     accept_extremum,
     commit_extremum,
     new_state,
+    observe,
 )
 
 __all__ = [
@@ -169,12 +170,15 @@ class LawState:
     def accept(self, t: float, typ: float, val: float) -> bool:
         """Whether the law accepts an extremum (type ±1, value) at ``t``."""
         law = self.law
-        return bool(
-            accept_extremum(
-                self.state, 0, float(t), float(typ), float(val),
-                law.lockout, law.hysteresis,
-            )
-        )  # fmt: skip
+        ok = accept_extremum(
+            self.state, 0, float(t), float(typ), float(val), law.lockout, law.hysteresis
+        )
+        return bool(ok)
+
+    def observe(self, val: float) -> None:
+        """Show the law a value of θ (its start, every extremum), so that its
+        hysteresis has a reference before the first swing is known."""
+        observe(self.state, 0, float(val))
 
     def commit(self, t: float, typ: float, val: float) -> None:
         """Record an accepted extremum and schedule its switch ``delay`` later."""
@@ -197,7 +201,9 @@ def accepted_extrema(
     """Extrema ``(t, θ, type)`` of θ at t ≥ ``t_from`` that the switching law
     accepts when it sees every extremum (alternation, lock-out, hysteresis)."""
     state = LawState(law)
+    state.observe(float(motion.theta_at(t_from)))
     for t, th, kind in motion.extrema(t_from):
+        state.observe(th)
         if state.accept(t, kind, th):
             state.commit(t, kind, th)
             yield t, th, kind

@@ -8,14 +8,23 @@ whether the extremum counts and calls :func:`commit_extremum` when it does:
 * strict alternation: a maximum must follow a minimum and vice versa;
 * lock-out: an extremum closer than ``lockout`` to the last accepted one is
   ignored;
-* amplitude hysteresis: once a swing is known, a new extremum must have moved
-  by at least ``hysteresis`` × the last peak-to-peak swing of the signal;
+* amplitude hysteresis: a new extremum must have moved by at least
+  ``hysteresis`` × the last peak-to-peak swing of the signal; before a swing
+  is known (until the second accepted extremum), × the range of the values an
+  integrator has shown the law with :func:`observe` (none: the reference is 0
+  and the first swing is always accepted);
 * delay: the switch acts ``delay`` after the accepted extremum.
 
 The trigger source is ``"theta"`` (extrema of Δθ_p, i.e. zeros of
 g_p = dΔθ_p/dt) or ``"voltage"`` (extrema of v_p, zeros of dv_p/dt).
 
 The law's state of each pair is one row of floats (:func:`new_state`).
+
+What each integrator shows the law before the first swing: the coupled-flag
+integrators (compiled RK4, SciPy) start from a small perturbation and show no
+prior range, so the first swing of the growing flutter always counts; the
+prescribed-motion path knows the motion and shows its value at the start and
+at every extremum, so ripple is rejected from the first peak on.
 """
 
 from __future__ import annotations
@@ -38,6 +47,7 @@ __all__ = [
     "check_switch_options",
     "commit_extremum",
     "new_state",
+    "observe",
 ]
 
 Trigger = Literal["theta", "voltage"]
@@ -48,7 +58,10 @@ SW_T = 1  # its time
 SW_VAL = 2  # the trigger value there (Δθ_p or v_p)
 SW_SWING = 3  # the last peak-to-peak swing (0 until one is known)
 SW_SCHED = 4  # time of a scheduled (delayed) switch, inf if none
-SW_LEN = 5
+SW_KNOWN = 5  # 1 once a swing is known
+SW_LO = 6  # lowest and highest value of the signal seen so far
+SW_HI = 7
+SW_LEN = 8
 
 
 def check_switch_options(c: Any) -> None:
@@ -71,7 +84,18 @@ def new_state(n_pairs: int) -> NDArray[np.float64]:
     st = np.zeros((max(n_pairs, 1), SW_LEN))
     st[:, SW_T] = -1e300
     st[:, SW_SCHED] = math.inf
+    st[:, SW_LO] = math.inf
+    st[:, SW_HI] = -math.inf
     return st
+
+
+@jit
+def observe(state: NDArray[np.float64], p: int, val: float) -> None:  # pragma: no cover
+    """Show the law a value of the trigger signal (its start, every extremum)."""
+    if val < state[p, SW_LO]:
+        state[p, SW_LO] = val
+    if val > state[p, SW_HI]:
+        state[p, SW_HI] = val
 
 
 @jit
@@ -90,8 +114,13 @@ def accept_extremum(
         return False
     if t - state[p, SW_T] < lockout:
         return False
-    if last != 0.0 and (val - state[p, SW_VAL]) * typ < hysteresis * state[p, SW_SWING]:
-        return False
+    if last != 0.0:
+        if state[p, SW_KNOWN] > 0.5:
+            ref = state[p, SW_SWING]
+        else:  # no swing yet: the range seen so far
+            ref = max(state[p, SW_HI] - state[p, SW_LO], 0.0)
+        if (val - state[p, SW_VAL]) * typ < hysteresis * ref:
+            return False
     return True
 
 
@@ -102,6 +131,7 @@ def commit_extremum(
     """Record an accepted extremum (alternation and hysteresis memory)."""
     if state[p, SW_TYPE] != 0.0:
         state[p, SW_SWING] = abs(val - state[p, SW_VAL])
+        state[p, SW_KNOWN] = 1.0
     state[p, SW_TYPE] = typ
     state[p, SW_VAL] = val
     state[p, SW_T] = t

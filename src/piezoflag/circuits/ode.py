@@ -1,0 +1,160 @@
+"""DOP853 propagator of a circuit under any motion (internal to :mod:`.prescribed`).
+
+The active states of the mode (:class:`.propagators.ModeSystem`) are integrated
+with ``solve_ivp`` together with three energy accumulators: harvested wᵀHw,
+input −(α/U*) g v and dissipated wᵀLw, w = (v, j, g, 1). The mode's
+``GUARD_RETURN`` signal is a terminal event; voltage peaks are events on
+dv/dt, offered in time order to the switching law.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.integrate import solve_ivp
+
+from piezoflag.circuits.hybrid import HybridCircuit
+from piezoflag.circuits.motion import SampledMotion, SineMotion
+from piezoflag.circuits.propagators import ModeSystem, Peak, Segment
+
+__all__ = ["OdePropagator"]
+
+Motion = SineMotion | SampledMotion
+_F = NDArray[np.float64]
+
+
+def _terms(q: _F) -> list[tuple[int, int, float]]:
+    """Non-zero entries (a, b, q_ab) of a quadratic form."""
+    return [(a, b, float(q[a, b])) for a, b in zip(*np.nonzero(q), strict=True)]
+
+
+class OdePropagator:
+    """``solve_ivp`` segments of ``circuit`` under a motion."""
+
+    def __init__(
+        self, circuit: HybridCircuit, motion: Motion, rtol: float, atol: float
+    ) -> None:
+        self.motion = motion
+        self.coupling = circuit.coupling
+        self.rtol, self.atol = rtol, atol
+        self.modes = [ModeSystem(circuit, m) for m in range(len(circuit.modes))]
+
+    def _rhs(self, ms: ModeSystem, z0: _F) -> Any:
+        """Right-hand side of (active z, E_harv, E_in, E_loss)."""
+        act, thd, kc = ms.act, self.motion.theta_dot, self.coupling
+        rows = [[float(x) for x in ms.flow[i]] for i in act]
+        harv, loss = _terms(ms.harvest), _terms(ms.loss)
+        base = [float(z0[0]), float(z0[1])]
+
+        def rhs(t: float, y: _F) -> list[float]:
+            w = [*base, float(thd(t)), 1.0]
+            for r, i in enumerate(act):
+                w[i] = y[r]
+            out = [f[0] * w[0] + f[1] * w[1] + f[2] * w[2] + f[3] for f in rows]
+            out.append(sum(q * w[a] * w[b] for a, b, q in harv))
+            out.append(-kc * w[2] * w[0])
+            out.append(sum(q * w[a] * w[b] for a, b, q in loss))
+            return out
+
+        return rhs
+
+    def _w(self, ms: ModeSystem, z0: _F, t: float, y: _F) -> _F:
+        w = np.array([z0[0], z0[1], float(self.motion.theta_dot(t)), 1.0])
+        w[ms.act] = y[: len(ms.act)]
+        return w
+
+    def _return_event(self, ms: ModeSystem, t0: float, z0: _F) -> Any:
+        """Terminal event on the guard signal a·w, armed against its sign on
+        entry (or against its initial slope when it starts at zero)."""
+        assert ms.signal is not None
+        sig = ms.signal
+
+        def event(t: float, y: _F) -> float:
+            return float(sig @ self._w(ms, z0, t, y))
+
+        w0 = self._w(ms, z0, t0, z0[ms.act])
+        ref = float(sig @ w0)
+        if ref == 0.0:
+            dt = 1e-7 * max(1.0, abs(t0))
+            gdot = (self.motion.theta_dot(t0 + dt) - self.motion.theta_dot(t0)) / dt
+            ref = float(sig[:2] @ (ms.flow @ w0) + sig[2] * gdot)
+        event.terminal = True  # type: ignore[attr-defined]
+        event.direction = -1 if ref > 0 else 1  # type: ignore[attr-defined]
+        return event
+
+    def _peak_events(self, ms: ModeSystem, z0: _F) -> list[Any]:
+        """Maxima (direction −1) and minima (+1) of v: zeros of dv/dt."""
+
+        def dv(t: float, y: _F) -> float:
+            return float(ms.flow[0] @ self._w(ms, z0, t, y))
+
+        ev_max = lambda t, y: dv(t, y)  # noqa: E731
+        ev_min = lambda t, y: dv(t, y)  # noqa: E731
+        ev_max.direction, ev_min.direction = -1, 1  # type: ignore[attr-defined]
+        return [ev_max, ev_min]
+
+    def advance(
+        self, mode: int, t0: float, z0: _F, t_lim: float, peak: Peak | None = None
+    ) -> Segment:
+        """Propagate from ``t0`` in ``mode`` up to ``t_lim``, stopping earlier at
+        the mode's guard return or, with ``peak``, at the first extremum of v
+        the switching law accepts."""
+        ms = self.modes[mode]
+        z0 = np.asarray(z0, dtype=float)
+        n = len(ms.act)
+        events: list[Any] = []
+        if ms.signal is not None:
+            events = [self._return_event(ms, t0, z0)]
+        elif peak is not None:
+            events = self._peak_events(ms, z0)
+        wd = float(np.max(np.abs(ms.lam.imag))) if ms.lam.size else 0.0
+        sol = solve_ivp(
+            self._rhs(ms, z0),
+            (t0, t_lim),
+            [*z0[ms.act], 0.0, 0.0, 0.0],
+            method="DOP853",
+            rtol=self.rtol,
+            atol=self.atol,
+            dense_output=True,
+            events=events or None,
+            max_step=math.pi / wd / 16 if wd > 0.0 else math.inf,
+        )
+        t_end, reason, pk = float(sol.t[-1]), "limit", None
+        if ms.signal is not None and sol.status == 1:
+            reason = "return"
+        elif peak is not None:
+            cands = sorted(
+                [(te, 1.0) for te in sol.t_events[0]]
+                + [(te, -1.0) for te in sol.t_events[1]]
+            )
+            for te, typ in cands:
+                val = float(sol.sol(te)[0]) if 0 in ms.act else float(z0[0])
+                if te > t0 and peak(float(te), typ, val):
+                    t_end, reason, pk = float(te), "peak", (typ, val)
+                    break
+        y = sol.sol(t_end) if t_end != sol.t[-1] else sol.y[:, -1]
+        z_end = z0.copy()
+        z_end[ms.act] = y[:n]
+
+        def sample(tt: _F) -> tuple[_F, _F]:
+            tt = np.asarray(tt, dtype=float)
+            zz = [np.full_like(tt, z0[0]), np.full_like(tt, z0[1])]
+            yy = sol.sol(tt)
+            for r, i in enumerate(ms.act):
+                zz[i] = yy[r]
+            return zz[0], zz[1]
+
+        return Segment(
+            t0=t0,
+            t_end=t_end,
+            reason=reason,
+            peak=pk,
+            z_end=z_end,
+            e_harv=float(y[n]),
+            e_in=float(y[n + 1]),
+            e_loss=float(y[n + 2]),
+            sample=sample,
+        )
