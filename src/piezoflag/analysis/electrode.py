@@ -44,11 +44,9 @@ from scipy.interpolate import CubicSpline
 from scipy.optimize import minimize
 
 from piezoflag.analysis.limit_cycle import LimitCycle, limit_cycle
+from piezoflag.circuits.base import CircuitParams
 from piezoflag.circuits.electrode import ElectrodePair
 from piezoflag.circuits.registry import Circuit
-from piezoflag.circuits.sshi import SSHICircuit, p_sshi, sshi_optimum
-from piezoflag.circuits.sshi_rlc import SSHIRLCCircuit
-from piezoflag.circuits.standard import StandardCircuit, p_standard
 from piezoflag.model.layout import StateLayout
 from piezoflag.model.modes import mode_shapes
 from piezoflag.params.flag import FlagParams
@@ -73,9 +71,7 @@ BETA_BOUNDS = (0.02, 200.0)
 
 def _normalised_power(circuit: Circuit, x: FloatArray | float) -> Any:
     """p(x) of docs/model.md §5.5 for the circuit (ideal inversion for SSHI)."""
-    if isinstance(circuit, StandardCircuit):
-        return p_standard(x)
-    return p_sshi(x, circuit.gamma_inv)
+    return circuit.normalised_power(x)
 
 
 def optimal_x(circuit: Circuit) -> float:
@@ -88,9 +84,7 @@ def optimal_x(circuit: Circuit) -> float:
     >>> round(optimal_x(SSHICircuit(alpha=0.1, beta=1.0, q_i=1.9)), 4)
     3.5583
     """
-    if isinstance(circuit, StandardCircuit):
-        return 1.0
-    return sshi_optimum(circuit.gamma_inv)[0]
+    return float(circuit.optimal_x())
 
 
 def angle_harmonic(
@@ -584,7 +578,7 @@ def optimize_electrode(
         raise ValueError(
             f"grid_step must be in [0.01, 0.5] (got grid_step={grid_step})."
         )
-    if not isinstance(circuit, StandardCircuit | SSHICircuit | SSHIRLCCircuit):
+    if not isinstance(circuit, CircuitParams):
         raise TypeError(
             f"circuit must be a circuit object (got {type(circuit).__name__})."
         )

@@ -24,8 +24,6 @@ import numpy as np
 
 from piezoflag._version import __version__
 from piezoflag.circuits.electrode import ElectrodePair
-from piezoflag.circuits.sshi import SSHICircuit
-from piezoflag.circuits.sshi_rlc import SSHIRLCCircuit
 from piezoflag.integrate.simulate import simulate
 from piezoflag.integrate.solution import Solution, Status
 from piezoflag.model.system import FlagSystem
@@ -75,17 +73,7 @@ def params_dict(flag: FlagParams, pairs: tuple[ElectrodePair, ...]) -> dict[str,
             "alpha": c.alpha,
             "beta": c.beta,
         }
-        if isinstance(c, SSHICircuit | SSHIRLCCircuit):
-            d.update(
-                q_i=c.q_i,
-                inversion=c.gamma_inv,
-                trigger=c.trigger,
-                switch_delay=c.switch_delay,
-                lockout=c.lockout,
-                hysteresis=c.hysteresis,
-            )
-        if isinstance(c, SSHIRLCCircuit):
-            d.update(gamma=c.gamma, substeps=c.substeps)
+        d.update(c.describe())
         out["pairs"].append(d)
     return out
 
@@ -388,7 +376,7 @@ def limit_cycle(
 
     Examples
     --------
-    >>> from piezoflag.params import StandardCircuit
+    >>> from piezoflag import StandardCircuit
     >>> lc = limit_cycle(FlagParams(u_star=14.5, m_star=0.67, h_star=0.3, n_modes=6),
     ...     [ElectrodePair(circuit=StandardCircuit(alpha=0.065, beta=0.9))])
     >>> lc.saturated, round(lc.amplitude, 2)

@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike
-from scipy.optimize import brentq, minimize_scalar
 
 from piezoflag.circuits.base import (
     FloatOrArray,
@@ -126,6 +126,25 @@ class SSHICircuit:
             return float(self.inversion)
         return inversion_from_q_i(self.q_i)
 
+    def describe(self) -> dict[str, Any]:
+        """Parameters beyond α and β, for result files."""
+        return {
+            "q_i": self.q_i,
+            "inversion": self.gamma_inv,
+            "trigger": self.trigger,
+            "switch_delay": self.switch_delay,
+            "lockout": self.lockout,
+            "hysteresis": self.hysteresis,
+        }
+
+    def normalised_power(self, x: ArrayLike) -> FloatOrArray:
+        """Weak-coupling normalised power p_sshi(x, γ), x = βω (docs/model.md §5.5)."""
+        return p_sshi(x, self.gamma_inv)
+
+    def optimal_x(self) -> float:
+        """The x = βω that maximises :meth:`normalised_power`."""
+        return sshi_optimum(self.gamma_inv)[0]
+
     def hybrid(self, *, u_star: float, ell: float) -> HybridCircuit:
         """The automaton: the standard load plus the jump v → −γ v at each
         accepted trigger, which dissipates ½ ℓ (1 − γ²) v² (docs/model.md (5.3)).
@@ -157,6 +176,90 @@ class SSHICircuit:
             switch=switch_law(self),
         )
 
+    def closed_form(
+        self,
+        *,
+        omega: float,
+        theta0: float,
+        u_star: float = 1.0,
+        ell: float = 1.0,
+        exact: bool = False,
+    ) -> float | None:
+        """Harvested power under θ = θ₀ sin(ωt + φ) (docs/model.md (5.7)):
+        P = α² θ₀² ω p_sshi(βω, γ)/(U*² ℓ), the exact periodic state with the
+        θ trigger and no delay; ``None`` otherwise (``exact`` is accepted for
+        the common interface).
+
+        Examples
+        --------
+        >>> c = SSHICircuit(alpha=1.0, beta=3.558334, q_i=1.9)
+        >>> round(c.closed_form(omega=1.0, theta0=1.0), 8)
+        0.47927714
+        """
+        if self.trigger != "theta" or self.switch_delay != 0.0:
+            return None
+        scale = self.alpha**2 * theta0**2 * omega / (u_star**2 * ell)
+        return float(scale * p_sshi(self.beta * omega, self.gamma_inv))
+
+    def netlist(
+        self,
+        *,
+        omega: float,
+        theta0: float,
+        u_star: float = 1.0,
+        ell: float = 1.0,
+        n_periods: int = 12,
+        gamma: float | None = None,
+        ron: float = 1e-4,
+    ) -> str:
+        """ngspice netlist under θ = θ₀ sin(ωt) (the θ trigger only), with the
+        inversion resolved by a series L r loop of Γ = ``gamma`` (default
+        100 ω): the circuit of :class:`SSHIRLCCircuit`, whose power exceeds the
+        ideal one by ≈ 0.55 ω/Γ (docs/model.md §5.5.5, Q_i = 1.9).
+
+        A current source −(α/U*) θ̇ feeds C = ℓ ∥ R = β/ℓ (so v obeys (5.1)),
+        and the switch branch S + L + r has L = 1/(ℓΓ²) and r = 2ζ/(ℓΓ) −
+        ``ron`` (the switch's own resistance), ζ = 1/√(1 + 4 Q_i²) the loss that
+        inverts by exactly γ. The switch is pulsed at the extrema of θ
+        (+ ``switch_delay``) for half the damped period π/ω_d of the isolated
+        loop (equal to the current-zero opening to its digits); ~400 steps per
+        closure. ``.meas tran vsq`` is ⟨v²⟩ over the last 2 of ``n_periods``
+        periods and P = ℓ vsq/β.
+        """
+        if self.trigger != "theta":
+            raise ValueError(
+                "netlist models the theta trigger only (got trigger="
+                f"{self.trigger!r}); a voltage-peak detector is not in the netlist."
+            )
+        omega, ell = float(omega), float(ell)
+        big_gamma = 100.0 * omega if gamma is None else float(gamma)
+        q_i = self.q_i if self.inversion is None else q_i_from_inversion(self.inversion)
+        zeta = 1.0 / math.sqrt(1.0 + 4.0 * q_i**2)
+        period = 2 * math.pi / omega
+        edge = 1e-4 * math.pi / big_gamma
+        width = math.pi / (big_gamma * math.sqrt(1 - zeta**2)) - edge
+        t_stop = n_periods * period
+        tmax = math.pi / big_gamma / 400
+        amp = float(self.alpha / u_star * theta0 * omega)
+        t_first = math.pi / (2 * omega) + float(self.switch_delay)
+        title = (
+            "* parallel SSHI, resolved switch, prescribed theta = theta0 sin(omega t)"
+        )
+        return f"""{title}
+B1 0 v I=-{amp!r}*cos({omega!r}*time)
+C1 v 0 {ell!r}
+R1 v 0 {float(self.beta / ell)!r}
+S1 v a ctrl 0 swmod
+L1 a b {1 / (ell * big_gamma**2)!r}
+Rr b 0 {2 * zeta / (ell * big_gamma) - ron!r}
+V2 ctrl 0 PULSE(0 1 {t_first!r} {edge!r} {edge!r} {width!r} {period / 2!r})
+.model swmod sw(vt=0.5 vh=0.2 ron={ron!r} roff=1e8)
+.options method=gear
+.tran {tmax!r} {t_stop!r} 0 {tmax!r}
+.meas tran vsq avg par('v(v)*v(v)') from={t_stop - 2 * period!r} to={t_stop!r}
+.end
+"""
+
 
 def p_sshi(x: ArrayLike, gamma: float) -> FloatOrArray:
     """Normalised power of the ideal parallel SSHI on a resistor (AC), exact.
@@ -186,6 +289,7 @@ def p_sshi(x: ArrayLike, gamma: float) -> FloatOrArray:
     >>> g = float(np.exp(-np.pi / 3.8))  # Q_i = 1.9, gamma = 0.437475...
     >>> round(p_sshi(1.0, g), 9)
     0.335256416
+    >>> from piezoflag.circuits.standard import p_standard
     >>> p_sshi(2.0, -1.0) == p_standard(2.0)
     True
     """
@@ -348,6 +452,8 @@ def sshi_optimum(gamma: float) -> tuple[float, float]:
     >>> round(x, 6), round(p, 8)
     (3.558334, 0.47927714)
     """
+    from scipy.optimize import brentq, minimize_scalar  # lazy: keep import light
+
     g = as_gamma(gamma, high_open=True)
     if g == -1.0:
         return 1.0, 0.25

@@ -4,17 +4,24 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
-from piezoflag.circuits.base import check_alpha_beta
+from piezoflag.circuits.base import FloatOrArray, check_alpha_beta
 from piezoflag.circuits.hybrid import (
     GUARD_RETURN,
     GUARD_TRIGGER,
     HybridCircuit,
     Transition,
 )
-from piezoflag.circuits.sshi import inversion_from_q_i
+from piezoflag.circuits.sshi import (
+    SSHICircuit,
+    inversion_from_q_i,
+    p_sshi,
+    sshi_optimum,
+)
 from piezoflag.circuits.switching import Trigger, check_switch_options, switch_law
 from piezoflag.errors import check_range
 from piezoflag.params.validate import check_int
@@ -84,6 +91,29 @@ class SSHIRLCCircuit:
         """Inversion coefficient of the isolated loop, exp(−π/(2Q_i))."""
         return inversion_from_q_i(self.q_i)
 
+    def describe(self) -> dict[str, Any]:
+        """Parameters beyond α and β, for result files."""
+        return {
+            "q_i": self.q_i,
+            "inversion": self.gamma_inv,
+            "trigger": self.trigger,
+            "switch_delay": self.switch_delay,
+            "lockout": self.lockout,
+            "hysteresis": self.hysteresis,
+            "gamma": self.gamma,
+            "substeps": self.substeps,
+        }
+
+    def normalised_power(self, x: ArrayLike) -> FloatOrArray:
+        """Weak-coupling normalised power at the ideal-inversion limit Γ → ∞,
+        p_sshi(x, γ) (docs/model.md §5.5.5: the resolved switch exceeds it by
+        ≈ 0.55 ω/Γ)."""
+        return p_sshi(x, self.gamma_inv)
+
+    def optimal_x(self) -> float:
+        """The x = βω that maximises :meth:`normalised_power`."""
+        return sshi_optimum(self.gamma_inv)[0]
+
     def hybrid(self, *, u_star: float, ell: float) -> HybridCircuit:
         """The automaton (docs/model.md (5.5)): mode ``open`` is the standard
         load; the trigger closes the switch (j = 0); while closed
@@ -127,4 +157,65 @@ class SSHIRLCCircuit:
                 ),
             ),
             switch=switch_law(self),
+        )
+
+    def closed_form(
+        self,
+        *,
+        omega: float,
+        theta0: float,
+        u_star: float = 1.0,
+        ell: float = 1.0,
+        exact: bool = False,
+    ) -> float | None:
+        """The Γ → ∞ limit of the harvested power under θ = θ₀ sin(ωt + φ): the
+        ideal SSHI's closed form at this γ (:meth:`SSHICircuit.closed_form`);
+        at finite Γ the power exceeds it by ≈ 0.55 ω/Γ (Q_i = 1.9,
+        docs/model.md §5.5.5). ``None`` with ``exact=True`` (no closed form at
+        finite Γ) or where the ideal circuit has none.
+
+        Examples
+        --------
+        >>> c = SSHIRLCCircuit(alpha=1.0, beta=3.558334, q_i=1.9, gamma=180.0)
+        >>> round(c.closed_form(omega=1.0, theta0=1.0), 8)
+        0.47927714
+        """
+        if exact:
+            return None
+        return SSHICircuit(
+            alpha=self.alpha,
+            beta=self.beta,
+            q_i=self.q_i,
+            trigger=self.trigger,
+            switch_delay=self.switch_delay,
+        ).closed_form(omega=omega, theta0=theta0, u_star=u_star, ell=ell)
+
+    def netlist(
+        self,
+        *,
+        omega: float,
+        theta0: float,
+        u_star: float = 1.0,
+        ell: float = 1.0,
+        n_periods: int = 12,
+        ron: float = 1e-4,
+    ) -> str:
+        """ngspice netlist under θ = θ₀ sin(ωt) (the θ trigger only): the
+        resolved-loop netlist of :meth:`SSHICircuit.netlist` at this Γ
+        (C = ℓ, R = β/ℓ, L = 1/(ℓΓ²), r = 2ζ/(ℓΓ) − ``ron``); P = ℓ vsq/β.
+        """
+        return SSHICircuit(
+            alpha=self.alpha,
+            beta=self.beta,
+            q_i=self.q_i,
+            trigger=self.trigger,
+            switch_delay=self.switch_delay,
+        ).netlist(
+            omega=omega,
+            theta0=theta0,
+            u_star=u_star,
+            ell=ell,
+            n_periods=n_periods,
+            gamma=self.gamma,
+            ron=ron,
         )

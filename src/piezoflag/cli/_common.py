@@ -10,8 +10,7 @@ from typing import Any
 
 from piezoflag.case.toml import Case, load_case
 from piezoflag.circuits.electrode import ElectrodePair
-from piezoflag.circuits.sshi import SSHICircuit
-from piezoflag.circuits.sshi_rlc import SSHIRLCCircuit
+from piezoflag.circuits.registry import CIRCUIT_KINDS
 from piezoflag.circuits.standard import StandardCircuit
 
 __all__ = ["add_case_arguments", "case_from_args", "print_json", "print_table"]
@@ -34,7 +33,7 @@ def add_case_arguments(p: argparse.ArgumentParser, *, circuit: bool = True) -> N
     if circuit:
         e.add_argument(
             "--circuit",
-            choices=("standard", "sshi", "sshi-rlc"),
+            choices=tuple(CIRCUIT_KINDS),
             help="output circuit (default standard)",
         )
         e.add_argument(
@@ -93,19 +92,12 @@ def case_from_args(args: argparse.Namespace) -> Case:
     )
     c = base.circuit
     kind = getattr(args, "circuit", None) or c.kind
-    ckw: dict[str, Any] = {"alpha": c.alpha, "beta": c.beta}
-    if kind != "standard" and isinstance(c, SSHICircuit | SSHIRLCCircuit):
-        ckw.update(
-            q_i=c.q_i,
-            trigger=c.trigger,
-            switch_delay=c.switch_delay,
-            lockout=c.lockout,
-            hysteresis=c.hysteresis,
-        )
-        if isinstance(c, SSHIRLCCircuit) and kind == "sshi-rlc":
-            ckw.update(gamma=c.gamma)
-    if kind == "sshi" and isinstance(c, SSHICircuit):
-        ckw["inversion"] = c.inversion
+    target = CIRCUIT_KINDS[kind]
+    names = _field_names(target)
+    # the case's circuit parameters that the chosen circuit also has
+    ckw: dict[str, Any] = {
+        n: getattr(c, n) for n in _field_names(type(c)) if n in names
+    }
     for opt, name in (
         ("alpha", "alpha"),
         ("beta", "beta"),
@@ -113,30 +105,19 @@ def case_from_args(args: argparse.Namespace) -> Case:
         ("trigger", "trigger"),
         ("switch_delay", "switch_delay"),
         ("lockout", "lockout"),
+        ("inversion", "inversion"),
+        ("gamma_lc", "gamma"),
     ):
         val = getattr(args, opt, None)
-        if val is not None:
-            if kind == "standard" and name not in ("alpha", "beta"):
-                raise ValueError(
-                    f"--{opt.replace('_', '-')} needs --circuit sshi or sshi-rlc."
-                )
-            ckw[name] = val
-    if getattr(args, "inversion", None) is not None:
-        if kind != "sshi":
+        if val is None:
+            continue
+        if name not in names:
+            having = [k for k, cl in CIRCUIT_KINDS.items() if name in _field_names(cl)]
             raise ValueError(
-                "--inversion needs --circuit sshi (the resolved switch uses Q_i)."
+                f"--{opt.replace('_', '-')} needs --circuit {' or '.join(having)}."
             )
-        ckw["inversion"] = args.inversion
-    if getattr(args, "gamma_lc", None) is not None:
-        if kind != "sshi-rlc":
-            raise ValueError("--gamma-lc needs --circuit sshi-rlc.")
-        ckw["gamma"] = args.gamma_lc
-    cls = {
-        "standard": StandardCircuit,
-        "sshi": SSHICircuit,
-        "sshi-rlc": SSHIRLCCircuit,
-    }[kind]
-    circuit = cls(**ckw)
+        ckw[name] = val
+    circuit = target(**ckw)
     s0, s1 = base.s_minus, base.s_plus
     segs = base.segments
     if getattr(args, "electrode", None):
@@ -178,3 +159,8 @@ def print_table(rows: list[tuple[str, Any]], title: str = "") -> None:
             v = f"{v:.6g}"
         t.add_row(escape(k), escape(str(v)))
     Console().print(t)
+
+
+def _field_names(cls: type) -> set[str]:
+    """The parameter names of a circuit's parameter class."""
+    return {f.name for f in dataclasses.fields(cls)}

@@ -20,6 +20,7 @@ from piezoflag.circuits.prescribed import (
     power_scale,
     simulate_prescribed,
 )
+from piezoflag.circuits.registry import CIRCUIT_KINDS
 from piezoflag.circuits.sshi import SSHICircuit, q_i_from_inversion
 from piezoflag.circuits.sshi_rlc import SSHIRLCCircuit
 from piezoflag.circuits.standard import StandardCircuit
@@ -41,9 +42,7 @@ def register(subparsers: Any) -> None:
     p.add_argument("--theta0", type=float, help="amplitude [rad] (sine motion)")
     p.add_argument("--phase", type=float, default=0.0, help="phase [rad] (sine)")
     p.add_argument("--csv", metavar="FILE", help="CSV with columns t, theta")
-    p.add_argument(
-        "--circuit", choices=("standard", "sshi", "sshi-rlc"), default="sshi"
-    )
+    p.add_argument("--circuit", choices=tuple(CIRCUIT_KINDS), default="sshi")
     p.add_argument(
         "--q-i", type=float, default=1.9, help="inversion quality factor Q_i"
     )

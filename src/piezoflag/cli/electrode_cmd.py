@@ -14,6 +14,8 @@ import json
 from pathlib import Path
 from typing import Any
 
+from piezoflag.circuits.registry import CIRCUIT_KINDS
+
 __all__ = ["ORDER", "register", "run"]
 
 ORDER = 65
@@ -28,9 +30,7 @@ def register(subparsers: Any) -> None:
         "contiguous pairs) and the load beta maximising the efficiency at the paper's "
         "operating point (U* = 14.5, M* = 0.67, H* = 0.3, C_d = 1.8).",
     )
-    p.add_argument(
-        "--circuit", choices=("standard", "sshi", "sshi-rlc"), default="standard"
-    )
+    p.add_argument("--circuit", choices=tuple(CIRCUIT_KINDS), default="standard")
     p.add_argument("--alpha", type=float, required=True, help="coupling alpha")
     p.add_argument("--q-i", type=float, default=1.9, help="inversion quality factor")
     p.add_argument("--gamma-lc", type=float, default=180.0, help="Gamma (sshi-rlc)")

@@ -69,7 +69,7 @@ def run_point(
 
     Examples
     --------
-    >>> from piezoflag.params import StandardCircuit
+    >>> from piezoflag import StandardCircuit
     >>> r = run_point(FlagParams(u_star=14.5, m_star=0.67, h_star=0.3, n_modes=4),
     ...     (ElectrodePair(circuit=StandardCircuit(alpha=0.065, beta=0.9)),),
     ...     SolverOptions(dt=0.02, t_max=300.0, saturation_tol=1e-4), None)

@@ -27,9 +27,10 @@ over one parameter with a coarse seed sweep and a bounded scalar search.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 import os
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -356,7 +357,7 @@ def sweep(
 
     Examples
     --------
-    >>> from piezoflag.params import StandardCircuit
+    >>> from piezoflag import StandardCircuit
     >>> flag = FlagParams(u_star=14.5, m_star=0.67, h_star=0.3, n_modes=4)
     >>> pairs = (ElectrodePair(circuit=StandardCircuit(alpha=0.065, beta=1.0)),)
     >>> opts = SolverOptions(dt=0.02, t_max=300.0, saturation_tol=1e-4)
@@ -543,6 +544,73 @@ def _cached_optimum(
     )
 
 
+def _same(x: float) -> float:
+    return x
+
+
+def _one_point(
+    flag: FlagParams,
+    pairs: tuple[ElectrodePair, ...],
+    opts: SolverOptions,
+    over: str,
+    name: str,
+    where: str,
+    x: float,
+    x0: Any,
+) -> dict[str, Any]:
+    """Run the case at ``over`` = x from the state ``x0`` (a search point)."""
+    spec = parse_sweep({over: [x]}, n_pairs=len(pairs), where=where)
+    return run_point(*apply_point(flag, pairs, opts, spec, {name: x}), x0)
+
+
+def _seed_points(
+    st: Any, grid_vals: list[float], fwd: Callable[[float], float]
+) -> tuple[list[tuple[float, dict[str, Any]]], list[float], int]:
+    """The seed sweep's records keyed by the search variable, their objective
+    values and the index of the best one."""
+    known: list[tuple[float, dict[str, Any]]] = []
+    for i, g in enumerate(grid_vals):
+        rec = dict(st.record((i,)))
+        rec["efficiency"] = float(st.mem["efficiency"][i])
+        rec["status"] = _status_name(int(st.mem["status"][i]))
+        known.append((fwd(g), rec))
+    seeds = [_objective_value(r) for _, r in known]
+    return known, seeds, int(np.argmin(seeds))
+
+
+@dataclasses.dataclass
+class _Refinement:
+    """The objective of the bounded search: −η at a search value u, each new
+    point continued from the nearest one computed and cached in ``evals``."""
+
+    evals: dict[str, dict[str, Any]]
+    known: list[tuple[float, dict[str, Any]]]
+    inv: Callable[[float], float]
+    point: Callable[[float, Any], dict[str, Any]]
+    next_x0: Callable[[Mapping[str, Any]], Any]
+    save: Callable[[dict[str, dict[str, Any]]], None]
+    history: list[tuple[float, float]] = dataclasses.field(default_factory=list)
+    count: int = 0
+
+    def __call__(self, u: float) -> float:
+        x = self.inv(float(u))
+        k = repr(x)
+        if k in self.evals:
+            rec = dict(self.evals[k])
+            rec["x_end"] = None if rec["x_end"] is None else np.asarray(rec["x_end"])
+        else:
+            near = min(self.known, key=lambda t: abs(t[0] - u))[1]
+            rec = self.point(x, self.next_x0(near))
+            stored = _metrics(rec)
+            stored["x_end"] = None if rec["x_end"] is None else rec["x_end"].tolist()
+            self.evals[k] = stored
+            self.save(self.evals)
+        self.known.append((float(u), rec))
+        self.count += 1
+        self.history.append((x, float(rec["efficiency"])))
+        return _objective_value(rec)
+
+
 def optimize(
     case: CaseLike,
     over: str = "beta",
@@ -595,7 +663,7 @@ def optimize(
 
     Examples
     --------
-    >>> from piezoflag.params import StandardCircuit
+    >>> from piezoflag import StandardCircuit
     >>> flag = FlagParams(u_star=14.5, m_star=0.67, h_star=0.3, n_modes=4)
     >>> pairs = (ElectrodePair(circuit=StandardCircuit(alpha=0.065, beta=1.0)),)
     >>> opts = SolverOptions(dt=0.02, t_max=300.0, saturation_tol=1e-4)
@@ -612,12 +680,7 @@ def optimize(
     axis = probe.axes[0]
     lo, hi, scale = _optimize_bounds(where, over, axis, bounds, n_seed, scale, xtol)
 
-    def fwd(x: float) -> float:
-        return math.log(x) if scale == "log" else x
-
-    def inv(u: float) -> float:
-        return math.exp(u) if scale == "log" else u
-
+    fwd, inv = (math.log, math.exp) if scale == "log" else (_same, _same)
     grid = (
         np.geomspace(lo, hi, n_seed) if scale == "log" else np.linspace(lo, hi, n_seed)
     )
@@ -649,45 +712,22 @@ def optimize(
     cached = st.get_meta("optimum")
     if cached is not None and cached.get("key") == key and "result" in cached:
         return _cached_optimum(cached["result"], n_seed, (lo, hi), scale, st)
-    # evaluated points: u -> record (seed grid first, then refinement)
-    known: list[tuple[float, dict[str, Any]]] = []
-    for i, g in enumerate(grid_vals):
-        rec = dict(st.record((i,)))
-        rec["efficiency"] = float(st.mem["efficiency"][i])
-        rec["status"] = _status_name(int(st.mem["status"][i]))
-        known.append((fwd(g), rec))
-    seeds = [_objective_value(r) for _, r in known]
-    best = int(np.argmin(seeds))
+    known, seeds, best = _seed_points(st, grid_vals, fwd)
     if seeds[best] >= 1.0:
         raise ValueError(
             f"{where}: no seed point over {axis.name} in [{lo}, {hi}] gave a "
             "fluttering, saturated cycle; widen or move the bounds."
         )
     saved = {} if cached is None or cached.get("key") != key else cached
-    evals: dict[str, dict[str, Any]] = dict(saved.get("evaluations", {}))
-    history: list[tuple[float, float]] = []
-    counter = [0]
-
-    def objective(u: float) -> float:
-        x = inv(float(u))
-        k = repr(x)
-        if k in evals:
-            rec = dict(evals[k])
-            rec["x_end"] = None if rec["x_end"] is None else np.asarray(rec["x_end"])
-        else:
-            near = min(known, key=lambda t: abs(t[0] - u))[1]
-            sp1 = parse_sweep({over: [x]}, n_pairs=len(pairs), where=where)
-            f, p, s = apply_point(flag, pairs, opts, sp1, {axis.name: x})
-            rec = run_point(f, p, s, _next_x0(spec, near))
-            stored = _metrics(rec)
-            stored["x_end"] = None if rec["x_end"] is None else rec["x_end"].tolist()
-            evals[k] = stored
-            st.set_meta("optimum", {"key": key, "evaluations": evals})
-        known.append((float(u), rec))
-        counter[0] += 1
-        history.append((x, float(rec["efficiency"])))
-        return _objective_value(rec)
-
+    objective = _Refinement(
+        evals=dict(saved.get("evaluations", {})),
+        known=known,
+        inv=inv,
+        point=functools.partial(_one_point, flag, pairs, opts, over, axis.name, where),
+        next_x0=lambda rec: _next_x0(spec, rec),
+        save=lambda evals: st.set_meta("optimum", {"key": key, "evaluations": evals}),
+    )
+    evals, history = objective.evals, objective.history
     a = grid_vals[max(best - 1, 0)]
     b = grid_vals[min(best + 1, n_seed - 1)]
     res = minimize_scalar(
@@ -711,7 +751,7 @@ def optimize(
         x_opt=x_opt,
         eta_max=eta_max,
         metrics=_metrics(metrics),
-        n_evaluations=counter[0],
+        n_evaluations=objective.count,
         n_seed=n_seed,
         bounds=(lo, hi),
         scale=scale,
