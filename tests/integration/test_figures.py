@@ -26,6 +26,8 @@ pytestmark = pytest.mark.slow
 
 @pytest.fixture(scope="module")
 def quick_dir(tmp_path_factory):
+    # module scope: main() directly (the function-scoped ``cli`` runner cannot
+    # serve a module fixture); each figure is computed once for every test
     out = tmp_path_factory.mktemp("figures_quick")
     for name in FIGURES:
         assert main(["figure", name, "--quick", "--out", str(out)]) == 0
@@ -103,9 +105,9 @@ def test_fig4_optimal_electrode(quick_dir):
     assert abs(g - 2.0) < 0.1
 
 
-def test_reproduce_report(quick_dir):
+def test_reproduce_report(quick_dir, cli):
     """``reproduce --quick --reuse`` writes the report and a 10-row claims table."""
-    assert main(["reproduce", "--quick", "--reuse", "--out", str(quick_dir)]) == 0
+    assert cli(["reproduce", "--quick", "--reuse", "--out", quick_dir]).code == 0
     md = (quick_dir / "report.md").read_text()
     rows = [ln for ln in md.splitlines() if ln.startswith("| C")]
     assert len(rows) == 10

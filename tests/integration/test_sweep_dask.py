@@ -2,9 +2,10 @@
 
 A ``dask scheduler`` and two ``dask worker`` processes (no nanny, one thread
 each) are started on 127.0.0.1 with free ports; ``piezoflag sweep
---scheduler`` runs against them as a subprocess. Results must equal those of
-the local (in-process) run bit for bit, because every point is a fixed
-function of the sweep description (chains do not depend on the workers).
+--scheduler`` (the console script) runs against them as a subprocess.
+Results must equal those of the local (in-process) run bit for bit, because
+every point is a fixed function of the sweep description (chains do not
+depend on the workers).
 Killing one worker with SIGKILL mid-sweep must not stop the sweep: the
 scheduler reschedules its points on the other worker.
 """
@@ -19,13 +20,10 @@ import subprocess
 import sys
 import time
 
-import numpy as np
 import pytest
 import zarr
 
-from piezoflag.case.toml import load_case
-from piezoflag.sweeps.run import open_store, sweep
-from piezoflag.sweeps.store import BOOKKEEPING_VARS
+from piezoflag import load_case, open_store, sweep
 
 pytestmark = [pytest.mark.dask, pytest.mark.slow]
 
@@ -57,15 +55,6 @@ def _free_port() -> int:
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
         return s.getsockname()[1]
-
-
-def _cli(*args: str) -> list[str]:
-    return [
-        sys.executable,
-        "-c",
-        "import sys; from piezoflag.cli import main; sys.exit(main(sys.argv[1:]))",
-        *args,
-    ]
 
 
 @pytest.fixture
@@ -130,19 +119,6 @@ def cluster(tmp_path):
         log.close()
 
 
-def _assert_same(a, b) -> None:
-    for v in a.data_vars:
-        if v in BOOKKEEPING_VARS:
-            continue
-        x, y = a[v].values, b[v].values
-        same = (
-            np.array_equal(x, y, equal_nan=True)
-            if x.dtype.kind == "f"
-            else (np.array_equal(x, y))
-        )
-        assert same, v
-
-
 @pytest.fixture(scope="module")
 def case_and_reference(tmp_path_factory):
     case = tmp_path_factory.mktemp("case") / "case.toml"
@@ -150,28 +126,30 @@ def case_and_reference(tmp_path_factory):
     return case, sweep(load_case(case), workers=1, progress=False)
 
 
-def test_scheduler_equals_local_bit_for_bit(cluster, case_and_reference, tmp_path):
+def test_scheduler_equals_local_bit_for_bit(
+    cluster, case_and_reference, tmp_path, cli_subprocess, assert_same_dataset
+):
     addr, _ = cluster
     case, ref = case_and_reference
     store = tmp_path / "d.zarr"
-    res = subprocess.run(
-        _cli("sweep", str(case), "--store", str(store), "--scheduler", addr, "--quiet"),
-        capture_output=True,
-        text=True,
+    res = cli_subprocess(
+        ["sweep", case, "--store", store, "--scheduler", addr, "--quiet"],
         timeout=300,
     )
-    assert res.returncode == 0, res.stderr
+    assert res.code == 0, res.err
     got = open_store(store)
     assert got.done.all()
-    _assert_same(ref, got)
+    assert_same_dataset(ref, got)
 
 
-def test_worker_killed_mid_sweep_still_completes(cluster, case_and_reference, tmp_path):
+def test_worker_killed_mid_sweep_still_completes(
+    cluster, case_and_reference, tmp_path, cli_command, assert_same_dataset
+):
     addr, procs = cluster
     case, ref = case_and_reference
     store = tmp_path / "k.zarr"
     sweep_proc = subprocess.Popen(
-        _cli("sweep", str(case), "--store", str(store), "--scheduler", addr, "--quiet"),
+        cli_command(["sweep", case, "--store", store, "--scheduler", addr, "--quiet"]),
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
@@ -193,13 +171,15 @@ def test_worker_killed_mid_sweep_still_completes(cluster, case_and_reference, tm
     got = open_store(store)
     assert got.done.all() and n < got.sizes["beta"] * got.sizes["u_star"]
     assert procs[1].poll() is not None
-    _assert_same(ref, got)
+    assert_same_dataset(ref, got)
 
 
-def test_dask_local_cluster_equals_local(case_and_reference, tmp_path):
+def test_dask_local_cluster_equals_local(
+    case_and_reference, tmp_path, assert_same_dataset
+):
     case, ref = case_and_reference
     got = sweep(load_case(case), dask_local=2, progress=False)
-    _assert_same(ref, got)
+    assert_same_dataset(ref, got)
 
 
 def test_scheduler_address_checked(case_and_reference):

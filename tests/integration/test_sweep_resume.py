@@ -1,11 +1,11 @@
 """A sweep killed with SIGKILL halfway, then resumed, equals an uninterrupted run.
 
-The sweep runs as a real ``piezoflag sweep`` subprocess; it is killed once
-some points are in the store. The resumed run must (i) give a dataset equal
-bit for bit to an uninterrupted run (continuation inside a chain restarts from
-the stored final state of the last finished point), and (ii) recompute no
-finished point: every point done before the kill keeps compute_count = 1 and
-run = 1, every other point is computed by run 2.
+The sweep runs as a real ``piezoflag sweep`` subprocess (the console script);
+it is killed once some points are in the store. The resumed run must (i) give
+a dataset equal bit for bit to an uninterrupted run (continuation inside a
+chain restarts from the stored final state of the last finished point), and
+(ii) recompute no finished point: every point done before the kill keeps
+compute_count = 1 and run = 1, every other point is computed by run 2.
 """
 
 from __future__ import annotations
@@ -13,7 +13,6 @@ from __future__ import annotations
 import os
 import signal
 import subprocess
-import sys
 import time
 from pathlib import Path
 
@@ -21,9 +20,7 @@ import numpy as np
 import pytest
 import zarr
 
-from piezoflag.case.toml import load_case
-from piezoflag.sweeps.run import sweep
-from piezoflag.sweeps.store import BOOKKEEPING_VARS
+from piezoflag import load_case, open_store, sweep
 
 CASE = """
 [flag]
@@ -44,15 +41,6 @@ chain_length = 4
 """
 
 
-def _cli(*args: str) -> list[str]:
-    return [
-        sys.executable,
-        "-c",
-        "import sys; from piezoflag.cli import main; sys.exit(main(sys.argv[1:]))",
-        *args,
-    ]
-
-
 def _n_done(store: Path) -> int:
     try:
         return int(zarr.open_group(str(store), mode="r")["done"][...].sum())
@@ -61,11 +49,14 @@ def _n_done(store: Path) -> int:
 
 
 @pytest.mark.slow
-def test_sigkill_then_resume(tmp_path):
+def test_sigkill_then_resume(
+    tmp_path, cli_command, cli_subprocess, assert_same_dataset
+):
     case = tmp_path / "case.toml"
     case.write_text(CASE)
     store = tmp_path / "s.zarr"
-    cmd = _cli("sweep", str(case), "--store", str(store), "--workers", "1", "--quiet")
+    argv = ["sweep", case, "--store", store, "--workers", "1", "--quiet"]
+    cmd = cli_command(argv)
     proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
     deadline = time.monotonic() + 120
     while _n_done(store) < 5:
@@ -79,8 +70,8 @@ def test_sigkill_then_resume(tmp_path):
     n_before = int(done_before.sum())
     assert 5 <= n_before < 16, n_before  # killed halfway
 
-    res = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
-    assert res.returncode == 0, res.stderr
+    res = cli_subprocess(argv, timeout=300)
+    assert res.code == 0, res.err
     resumed = zarr.open_group(str(store), mode="r")
     count, run = resumed["compute_count"][...], resumed["run"][...]
     assert resumed["done"][...].all()
@@ -88,30 +79,19 @@ def test_sigkill_then_resume(tmp_path):
     assert (run[~done_before] == 2).all()
     print(f"killed after {n_before}/16 points; resume computed {16 - n_before}")
 
-    from piezoflag.sweeps.run import open_store
-
     got = open_store(store)
     ref = sweep(load_case(case), workers=1, progress=False)
-    for v in ref.data_vars:
-        if v in BOOKKEEPING_VARS:
-            continue
-        a, b = ref[v].values, got[v].values
-        same = (
-            np.array_equal(a, b, equal_nan=True)
-            if a.dtype.kind == "f"
-            else (np.array_equal(a, b))
-        )
-        assert same, v
+    assert_same_dataset(ref, got)
 
 
 @pytest.mark.slow
-def test_local_pool_worker_killed_mid_sweep(tmp_path):
+def test_local_pool_worker_killed_mid_sweep(tmp_path, cli_command):
     """A dead pool worker breaks the pool; it is rebuilt and the sweep completes."""
     psutil = pytest.importorskip("psutil")
     case = tmp_path / "case.toml"
     case.write_text(CASE)
     store = tmp_path / "p.zarr"
-    cmd = _cli("sweep", str(case), "--store", str(store), "--workers", "2", "--quiet")
+    cmd = cli_command(["sweep", case, "--store", store, "--workers", "2", "--quiet"])
     proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
     deadline = time.monotonic() + 120
     while _n_done(store) < 3:
@@ -123,8 +103,6 @@ def test_local_pool_worker_killed_mid_sweep(tmp_path):
     os.kill(children[0].pid, signal.SIGKILL)
     _, err = proc.communicate(timeout=300)
     assert proc.returncode == 0, err.decode()
-    from piezoflag.sweeps.run import open_store
-
     got = open_store(store)
     assert got.done.all() and (got.status == "SATURATED").all()
     ref = sweep(load_case(case), workers=1, progress=False)

@@ -28,7 +28,8 @@ def _loaded_after(code: str) -> list[str]:
     probe = (
         "import sys, json\n"
         f"{code}\n"
-        f"print(json.dumps(sorted({{m.split('.')[0] for m in sys.modules}} & {set(HEAVY)!r})))"
+        "print(json.dumps(sorted({m.split('.')[0] for m in sys.modules}"
+        f" & {set(HEAVY)!r})))"
     )
     out = subprocess.run(
         [sys.executable, "-c", probe], capture_output=True, text=True, check=True

@@ -12,32 +12,26 @@ from __future__ import annotations
 
 import pytest
 
-from piezoflag.analysis.limit_cycle import limit_cycle
-from piezoflag.circuits.electrode import ElectrodePair
-from piezoflag.circuits.sshi import SSHICircuit
-from piezoflag.circuits.sshi_rlc import SSHIRLCCircuit
-from piezoflag.circuits.standard import StandardCircuit
-from piezoflag.params.flag import FlagParams
-from piezoflag.params.options import SolverOptions
+from piezoflag import (
+    ElectrodePair,
+    SolverOptions,
+    SSHICircuit,
+    SSHIRLCCircuit,
+    limit_cycle,
+)
 
 TOL = 1e-6
-FLAG = FlagParams(u_star=14.5, m_star=0.67, h_star=0.3, n_modes=4)
-
-
-def _circuits() -> dict[str, tuple[ElectrodePair, ...]]:
-    return {
-        "standard": (ElectrodePair(circuit=StandardCircuit(alpha=0.065, beta=0.9)),),
-        "sshi": (ElectrodePair(circuit=SSHICircuit(alpha=0.065, beta=3.0, q_i=1.9)),),
-    }
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("name", ["standard", "sshi"])
-def test_saturated_cycle_agrees(name: str) -> None:
+@pytest.mark.parametrize("name", ["std_pair", "sshi_pair"], ids=["standard", "sshi"])
+def test_saturated_cycle_agrees(paper_flag_tiny, request, name: str) -> None:
     """Paper operating point, N = 4, α = 0.065 (seed Fig. 2 settings)."""
-    pairs = _circuits()[name]
-    a = limit_cycle(FLAG, pairs, SolverOptions(dt=0.005))
-    b = limit_cycle(FLAG, pairs, SolverOptions(dt=0.005, backend="scipy", rtol=1e-10))
+    pairs = (request.getfixturevalue(name),)
+    a = limit_cycle(paper_flag_tiny, pairs, SolverOptions(dt=0.005))
+    b = limit_cycle(
+        paper_flag_tiny, pairs, SolverOptions(dt=0.005, backend="scipy", rtol=1e-10)
+    )
     assert a.saturated and b.saturated
     assert a.n_cycles == b.n_cycles
     for key in ("amplitude", "frequency", "power", "power_fluid"):
@@ -74,7 +68,7 @@ def test_saturated_cycle_agrees(name: str) -> None:
     ],
     ids=["rlc", "voltage-delay-lockout", "two-pairs"],
 )
-def test_transient_agrees(pairs: tuple[ElectrodePair, ...]) -> None:
+def test_transient_agrees(paper_flag_tiny, pairs: tuple[ElectrodePair, ...]) -> None:
     """Fixed window t ∈ [0, 40] (growing oscillation, many switches): same switch
     log and the same cycle metrics over the last cycles, to 1e-6 relative."""
     kw = {
@@ -84,8 +78,10 @@ def test_transient_agrees(pairs: tuple[ElectrodePair, ...]) -> None:
         "saturation_tol": 1e-12,
         "average_cycles": 2,
     }
-    a = limit_cycle(FLAG, pairs, SolverOptions(**kw))
-    b = limit_cycle(FLAG, pairs, SolverOptions(backend="scipy", rtol=1e-10, **kw))
+    a = limit_cycle(paper_flag_tiny, pairs, SolverOptions(**kw))
+    b = limit_cycle(
+        paper_flag_tiny, pairs, SolverOptions(backend="scipy", rtol=1e-10, **kw)
+    )
     ea, eb = a.solution.events, b.solution.events
     assert ea.shape == eb.shape
     assert abs(ea[:, 0] - eb[:, 0]).max() < 1e-6

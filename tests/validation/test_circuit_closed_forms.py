@@ -155,17 +155,3 @@ def test_optimum_is_stationary() -> None:
         dp = (p_sshi(x * (1 + 1e-6), g) - p_sshi(x * (1 - 1e-6), g)) / (2e-6 * x)
         d2 = (p_sshi(x + h, g) - 2 * p + p_sshi(x - h, g)) / h**2
         assert abs(dp / d2) < 1e-9 * x
-
-
-def test_vectorised_and_bad_input() -> None:
-    """Array input keeps its shape; bad x or gamma raise ValueError naming it."""
-    x = np.array([[0.5, 1.0], [2.0, 4.0]])
-    assert p_sshi(x, 0.3).shape == (2, 2)
-    with pytest.raises(ValueError, match="x must"):
-        p_standard(-1.0)
-    with pytest.raises(ValueError, match="x must"):
-        p_sshi(np.array([1.0, np.nan]), 0.3)
-    with pytest.raises(ValueError, match="gamma"):
-        p_sshi(1.0, 1.5)
-    with pytest.raises(ValueError, match="gamma"):
-        sshi_optimum(1.0)

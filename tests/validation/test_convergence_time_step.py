@@ -20,19 +20,17 @@ from piezoflag import (
     SSHICircuit,
     SSHIRLCCircuit,
     StandardCircuit,
+    limit_cycle,
     simulate,
 )
-from piezoflag.analysis.limit_cycle import limit_cycle
-
-FLAG = FlagParams(u_star=14.5, m_star=0.67, h_star=0.3, n_modes=6)
 
 
-def _final_state(circuit, dt: float) -> np.ndarray:
-    sysm = FlagSystem(FLAG, (ElectrodePair(circuit=circuit),))
+def _final_state(flag: FlagParams, circuit, dt: float) -> np.ndarray:
+    sysm = FlagSystem(flag, (ElectrodePair(circuit=circuit),))
     x0 = sysm.initial_state(0.25)
     opts = SolverOptions(dt=dt, t_max=20.0, t_min=20.0, saturation_cycles=1000)
     sol = simulate(sysm, opts, x0)
-    return sol.x_end[: 2 * FLAG.n_modes + 1]
+    return sol.x_end[: 2 * flag.n_modes + 1]
 
 
 @pytest.mark.parametrize(
@@ -40,20 +38,24 @@ def _final_state(circuit, dt: float) -> np.ndarray:
     [StandardCircuit(alpha=0.5, beta=0.9), SSHICircuit(alpha=0.5, beta=4.0, q_i=1.9)],
     ids=["standard", "sshi"],
 )
-def test_time_order_is_four(circuit) -> None:
+def test_time_order_is_four(paper_flag_small, circuit) -> None:
+    """Paper point, N = 6: the final-state error falls like Δt⁴ (3.6 … 4.6)."""
+    flag = paper_flag_small
     dts = np.array([0.04, 0.02, 0.01])
-    ref = _final_state(circuit, 0.00125)
-    err = np.array([np.linalg.norm(_final_state(circuit, dt) - ref) for dt in dts])
+    ref = _final_state(flag, circuit, 0.00125)
+    err = np.array(
+        [np.linalg.norm(_final_state(flag, circuit, dt) - ref) for dt in dts]
+    )
     order = np.polyfit(np.log(dts), np.log(err), 1)[0]
     assert 3.6 < order < 4.6, (order, err)
 
 
-def test_resolved_switch_converges_in_substeps() -> None:
+def test_resolved_switch_converges_in_substeps(paper_flag_small) -> None:
     """The sub-stepped closure converges (RK4 on the π/Γ closure, order ≥ 3.5)."""
 
     def final(sub: int) -> np.ndarray:
         c = SSHIRLCCircuit(alpha=0.5, beta=4.0, q_i=1.9, gamma=180.0, substeps=int(sub))
-        return _final_state(c, 0.01)
+        return _final_state(paper_flag_small, c, 0.01)
 
     ref = final(512)
     subs = np.array([16, 32, 64])
@@ -63,13 +65,13 @@ def test_resolved_switch_converges_in_substeps() -> None:
 
 
 @pytest.mark.slow
-def test_modal_convergence_of_limit_cycle() -> None:
+def test_modal_convergence_of_limit_cycle(make_paper_flag, std_pair) -> None:
     """N convergence at the paper's point (MODEL.md §5.1: ≈ 0.1 % between
     N = 6 and 10). Differences to N = 12 must shrink and be < 0.5 % at N ≥ 8."""
-    pair = ElectrodePair(circuit=StandardCircuit(alpha=0.065, beta=0.9))
+    pair = std_pair
     res = {}
     for n in (4, 6, 8, 10, 12):
-        flag = FlagParams(u_star=14.5, m_star=0.67, h_star=0.3, n_modes=n)
+        flag = make_paper_flag(n_modes=n)
         lc = limit_cycle(flag, [pair], SolverOptions(saturation_tol=1e-7))
         assert lc.saturated
         res[n] = (lc.amplitude, lc.efficiency)

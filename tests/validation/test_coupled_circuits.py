@@ -2,12 +2,13 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 
 from piezoflag import (
     ElectrodePair,
-    FlagParams,
     SolverOptions,
     SSHICircuit,
     SSHIRLCCircuit,
@@ -16,7 +17,6 @@ from piezoflag import (
 from piezoflag.analysis.limit_cycle import limit_cycle
 from piezoflag.circuits.sshi import sshi_power_ratio
 
-FLAG6 = FlagParams(u_star=14.5, m_star=0.67, h_star=0.3, n_modes=6)
 OPTS = SolverOptions(saturation_tol=1e-7)
 
 
@@ -33,14 +33,16 @@ def _harmonics(t: np.ndarray, sig: np.ndarray, omega: float, kmax: int = 7):
 
 
 @pytest.mark.parametrize("beta", [0.5, 0.9, 2.0])
-def test_weak_coupling_power_formula(beta: float) -> None:
+def test_weak_coupling_power_formula(paper_flag_small, beta: float) -> None:
     """MODEL.md (6.2): ⟨P⟩ = (α²/(2U*²ℓ))|Θ|²ω²β/(1+ω²β²) at weak coupling,
     evaluated on the simulated θ(1, t). The first harmonic alone agrees within
     a few percent (spec: 2–3 % at α = 0.1); summing the odd harmonics
     (the same formula at kω) closes it to 0.5 %."""
     alpha = 0.05
     lc = limit_cycle(
-        FLAG6, [ElectrodePair(circuit=StandardCircuit(alpha=alpha, beta=beta))], OPTS
+        paper_flag_small,
+        [ElectrodePair(circuit=StandardCircuit(alpha=alpha, beta=beta))],
+        OPTS,
     )
     sol = lc.solution
     th = _harmonics(sol.t, sol.tip_angle, lc.omega)
@@ -53,7 +55,7 @@ def test_weak_coupling_power_formula(beta: float) -> None:
     assert pk.sum() == pytest.approx(lc.power, rel=5e-3)
 
 
-def test_weak_coupling_sshi_gain() -> None:
+def test_weak_coupling_sshi_gain(paper_flag_small) -> None:
     """MODEL.md (6.3): at weak coupling (α = 0.05) the coupled SSHI/standard
     power ratio at the same β follows the closed form for sinusoidal motion.
 
@@ -69,9 +71,9 @@ def test_weak_coupling_sshi_gain() -> None:
 
     alpha, beta = 0.05, 3.0
     g = SSHICircuit(alpha=alpha, beta=beta).gamma_inv
-    near = FlagParams(u_star=13.0, m_star=0.67, h_star=0.3, n_modes=6)
+    near = dataclasses.replace(paper_flag_small, u_star=13.0)
     res = {}
-    for flag in (near, FLAG6):
+    for flag in (near, paper_flag_small):
         std = limit_cycle(
             flag, [ElectrodePair(circuit=StandardCircuit(alpha=alpha, beta=beta))], OPTS
         )
@@ -99,7 +101,10 @@ def test_weak_coupling_sshi_gain() -> None:
 
 
 @pytest.mark.parametrize("kind", ["sshi", "sshi-rlc"])
-def test_t16_two_switches_per_period_strong_coupling(kind: str) -> None:
+@pytest.mark.spec("T16")
+def test_t16_two_switches_per_period_strong_coupling(
+    paper_flag_small, kind: str
+) -> None:
     """T16: under strong coupling (α = 0.5) the chatter guard keeps exactly two
     switches per flapping period, counted over the averaged cycles and over the
     whole log after the transient."""
@@ -108,7 +113,7 @@ def test_t16_two_switches_per_period_strong_coupling(kind: str) -> None:
         if kind == "sshi"
         else SSHIRLCCircuit(alpha=0.5, beta=4.0, q_i=1.9, gamma=180.0)
     )
-    lc = limit_cycle(FLAG6, [ElectrodePair(circuit=c)], SolverOptions())
+    lc = limit_cycle(paper_flag_small, [ElectrodePair(circuit=c)], SolverOptions())
     assert lc.saturated
     assert lc.switches_per_period == (2.0,)
     sol = lc.solution
@@ -124,15 +129,17 @@ def test_t16_two_switches_per_period_strong_coupling(kind: str) -> None:
         assert np.all(np.sign(jumps[1:, 2]) != np.sign(jumps[:-1, 2]))
 
 
-def test_without_guard_the_switch_chatters() -> None:
+def test_without_guard_the_switch_chatters(paper_flag_small) -> None:
     """With the amplitude hysteresis off, strong coupling re-triggers the switch
     right after an inversion (the kick of the piezo moment makes dΔθ/dt cross
     zero again, MODEL.md §5.5): double inversions v → γ²v appear. The default
     guard keeps the switches a half period apart."""
     c = SSHICircuit(alpha=0.5, beta=4.0, q_i=1.9, hysteresis=0.0)
-    bad = limit_cycle(FLAG6, [ElectrodePair(circuit=c)], SolverOptions(t_max=300))
+    bad = limit_cycle(
+        paper_flag_small, [ElectrodePair(circuit=c)], SolverOptions(t_max=300)
+    )
     good = limit_cycle(
-        FLAG6,
+        paper_flag_small,
         [ElectrodePair(circuit=SSHICircuit(alpha=0.5, beta=4.0))],
         SolverOptions(t_max=300),
     )
@@ -143,7 +150,7 @@ def test_without_guard_the_switch_chatters() -> None:
     assert np.min(gaps_good) > 0.8 * half_period
 
 
-def test_two_pairs_with_different_circuits() -> None:
+def test_two_pairs_with_different_circuits(paper_flag_small) -> None:
     """Several pairs, each with its own circuit: powers add, balance closes."""
     pairs = [
         ElectrodePair(
@@ -153,7 +160,7 @@ def test_two_pairs_with_different_circuits() -> None:
             s_minus=0.5, s_plus=1.0, circuit=SSHICircuit(alpha=0.3, beta=3.0)
         ),
     ]
-    lc = limit_cycle(FLAG6, pairs, OPTS)
+    lc = limit_cycle(paper_flag_small, pairs, OPTS)
     assert lc.saturated
     assert lc.power == pytest.approx(sum(lc.power_per_pair), rel=1e-12)
     assert lc.switches_per_period == (0.0, 2.0)
@@ -163,14 +170,16 @@ def test_two_pairs_with_different_circuits() -> None:
     )
 
 
-def test_switch_log_and_timing_options() -> None:
+def test_switch_log_and_timing_options(paper_flag_small) -> None:
     """The switch log records each inversion at an extremum of θ(1, t); the
     voltage trigger and a detection delay change the circuit as CIRCUITS.md
     §2.6 predicts at weak coupling (voltage-peak trigger ≈ −34 % at x ≈ 3.56;
     a delay of +0.1 rad ≈ +2.9 %)."""
     alpha, beta = 0.05, 3.0
     base = limit_cycle(
-        FLAG6, [ElectrodePair(circuit=SSHICircuit(alpha=alpha, beta=beta))], OPTS
+        paper_flag_small,
+        [ElectrodePair(circuit=SSHICircuit(alpha=alpha, beta=beta))],
+        OPTS,
     )
     sol = base.solution
     ev = sol.events[-6:]
@@ -181,7 +190,7 @@ def test_switch_log_and_timing_options() -> None:
     th_rate = np.interp(ev[:, 0], sol.t, sol.tip_angle_rate)
     assert np.max(np.abs(th_rate)) < 2e-3 * np.max(np.abs(sol.tip_angle_rate))
     volt = limit_cycle(
-        FLAG6,
+        paper_flag_small,
         [ElectrodePair(circuit=SSHICircuit(alpha=alpha, beta=beta, trigger="voltage"))],
         OPTS,
     )
@@ -189,7 +198,7 @@ def test_switch_log_and_timing_options() -> None:
     assert volt.power / base.power < 0.8
     delay = 0.1 / base.omega
     late = limit_cycle(
-        FLAG6,
+        paper_flag_small,
         [
             ElectrodePair(
                 circuit=SSHICircuit(alpha=alpha, beta=beta, switch_delay=delay)
@@ -204,7 +213,7 @@ def test_switch_log_and_timing_options() -> None:
     shift = np.min(np.abs(d_ev[:, None] - ref[None, :] - delay), axis=1)
     assert np.max(shift) < 0.05
     lock = limit_cycle(
-        FLAG6,
+        paper_flag_small,
         [
             ElectrodePair(
                 circuit=SSHICircuit(
@@ -218,18 +227,20 @@ def test_switch_log_and_timing_options() -> None:
     assert np.min(gaps) >= 0.75 / base.frequency - 1e-9
 
 
-def test_resolved_switch_converges_to_ideal_in_coupled_flag() -> None:
+def test_resolved_switch_converges_to_ideal_in_coupled_flag(paper_flag_small) -> None:
     """sshi-rlc → sshi as Γ grows, in the coupled flag at weak coupling, with
     the first-order excess of CIRCUITS.md §2.4 (≈ 0.55 ω/Γ at Q_i = 1.9)."""
     alpha, beta = 0.05, 3.0
     ideal = limit_cycle(
-        FLAG6, [ElectrodePair(circuit=SSHICircuit(alpha=alpha, beta=beta))], OPTS
+        paper_flag_small,
+        [ElectrodePair(circuit=SSHICircuit(alpha=alpha, beta=beta))],
+        OPTS,
     )
     gammas = np.array([60.0, 120.0, 240.0])
     exc = []
     for G in gammas:
         c = SSHIRLCCircuit(alpha=alpha, beta=beta, gamma=float(G))
-        lc = limit_cycle(FLAG6, [ElectrodePair(circuit=c)], OPTS)
+        lc = limit_cycle(paper_flag_small, [ElectrodePair(circuit=c)], OPTS)
         exc.append(lc.power / ideal.power - 1)
     exc = np.array(exc)
     slope = np.polyfit(np.log(gammas), np.log(exc), 1)[0]

@@ -35,6 +35,7 @@ def _energy_drift(dt: float) -> float:
     return float(np.max(np.abs(e - e[0])) / e[0])
 
 
+@pytest.mark.spec("T4")
 def test_t4_quartic_energy_conservation() -> None:
     """T4: the quartic energy is an exact invariant of the truncated system.
 
@@ -47,6 +48,7 @@ def test_t4_quartic_energy_conservation() -> None:
     assert d1 / d2 > 10.0
 
 
+@pytest.mark.spec("T5")
 def test_t5_piezo_energy_balance() -> None:
     """T5: E + ½Σℓv² decreases by exactly ∫Σ(ℓ/β)v² (𝓜 = 𝓒 = 0, α = 0.5).
 
@@ -83,15 +85,14 @@ def test_t5_piezo_energy_balance() -> None:
     ],
     ids=["standard", "sshi", "sshi-rlc"],
 )
-def test_energy_identity_along_trajectory(circuit) -> None:
+def test_energy_identity_along_trajectory(paper_flag_small, circuit) -> None:
     """d/dt(E_mech + E_elec) = P_fluid − P_e − switch losses, pointwise in time.
 
     With the fluid on and SSHI jumps, the stored energy plus the integrated
     harvest and losses equals the integrated fluid work (MODEL.md §7.2) to the
     RK4 error (Δt = 0.005 → < 1e-6 of the fluid work exchanged).
     """
-    flag = FlagParams(u_star=14.5, m_star=0.67, h_star=0.3, n_modes=6)
-    sysm = FlagSystem(flag, (ElectrodePair(circuit=circuit),))
+    sysm = FlagSystem(paper_flag_small, (ElectrodePair(circuit=circuit),))
     x0 = sysm.initial_state(0.3)
     sol = simulate(sysm, SolverOptions(dt=0.005, t_max=30.0, t_min=30.0, **FIXED), x0)
     sl = sysm.slices()
@@ -107,21 +108,27 @@ def test_energy_identity_along_trajectory(circuit) -> None:
     assert np.max(np.abs(lhs - rhs)) < 1e-6 * scale
 
 
+#: T19's strong-coupling case (the other two are the shared paper pairs).
+STRONG_RLC = ElectrodePair(
+    circuit=SSHIRLCCircuit(alpha=0.5, beta=4.0, q_i=1.9, gamma=180.0)
+)
+
+
+@pytest.mark.spec("T19", "T16")
 @pytest.mark.parametrize(
-    "circuit",
-    [
-        StandardCircuit(alpha=0.065, beta=0.9),
-        SSHICircuit(alpha=0.065, beta=3.0, q_i=1.9),
-        SSHIRLCCircuit(alpha=0.5, beta=4.0, q_i=1.9, gamma=180.0),
-    ],
+    "pair",
+    ["std_pair", "sshi_pair", STRONG_RLC],
     ids=["standard", "sshi", "sshi-rlc-strong"],
 )
-def test_t19_cycle_balance(paper_flag_small, circuit) -> None:
+def test_t19_cycle_balance(paper_flag_small, request, pair) -> None:
     """T19: ⟨P_fluid→solid⟩ = P_e + ⟨switch losses⟩ over the cycle (1 %), and
-    η = 2 P_e/(M* A) (MODEL.md (7.3))."""
+    η = 2 P_e/(M* A) (MODEL.md (7.3)); T16: two switches per period (SSHI)."""
+    if isinstance(pair, str):  # a shared fixture of conftest.py
+        pair = request.getfixturevalue(pair)
+    circuit = pair.circuit
     lc = limit_cycle(
         paper_flag_small,
-        [ElectrodePair(circuit=circuit)],
+        [pair],
         SolverOptions(saturation_tol=1e-6),
     )
     assert lc.saturated and lc.valid

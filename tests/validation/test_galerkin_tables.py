@@ -8,8 +8,11 @@ printed precision.
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from piezoflag import build_basis, mode_shapes
+
+pytestmark = pytest.mark.spec("T3")
 
 B_REF = np.array(
     [

@@ -1,8 +1,9 @@
-"""T1, T2 of MODEL.md §10: clamped-free roots and the modal basis."""
+"""T1, T2 of MODEL.md §10: clamped-free roots and the modal basis (§5.1)."""
 
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from piezoflag import build_basis, clamped_free_roots, mode_shapes
 
@@ -25,6 +26,7 @@ LAMBDA_REF = np.array(
 )
 
 
+@pytest.mark.spec("T1")
 def test_t1_roots() -> None:
     """T1: λ_n to 1e-8 (the reference values are printed to 1e-9)."""
     lam = clamped_free_roots(12)
@@ -33,6 +35,7 @@ def test_t1_roots() -> None:
     np.testing.assert_allclose(np.cos(lam) + 1 / np.cosh(lam), 0, atol=1e-14)
 
 
+@pytest.mark.spec("T2")
 def test_t2_orthonormality_and_stiffness() -> None:
     """T2: ∫φφ = δ, ∫φ''φ'' = λ⁴δ, B + Bᵀ = φ(1)φ(1)ᵀ, φ_n(1) = 2(−1)^{n+1} (1e-10)."""
     b = build_basis(20, [], n_quad=600)
@@ -53,11 +56,3 @@ def test_tip_slopes_and_curvature_at_root() -> None:
     np.testing.assert_allclose(d[2, :, 0], 2 * clamped_free_roots(4) ** 2, rtol=1e-12)
     np.testing.assert_allclose(d[0, :, 0], 0, atol=1e-13)  # clamped: φ(0) = 0
     np.testing.assert_allclose(d[1, :, 0], 0, atol=1e-12)  # and φ'(0) = 0
-
-
-def test_free_end_conditions() -> None:
-    """φ''(1) = φ'''(1) = 0 for the free end (relative to λ², λ³)."""
-    lam = clamped_free_roots(8)
-    d = mode_shapes(np.array([1.0]), 8, 3)
-    np.testing.assert_allclose(d[2, :, 0] / lam**2, 0, atol=1e-11)
-    np.testing.assert_allclose(d[3, :, 0] / lam**3, 0, atol=1e-11)

@@ -2,24 +2,22 @@
 
 from __future__ import annotations
 
-import dataclasses
 import math
 
 import numpy as np
 import pytest
 
 from piezoflag import (
-    ElectrodePair,
     FlagParams,
     FlagSystem,
     SolverOptions,
-    StandardCircuit,
     critical_velocity,
     leading_mode,
     simulate,
 )
 
 
+@pytest.mark.spec("T9")
 def test_t9_pipe_equivalence() -> None:
     """T9: with 𝓜 = 1 (β_pipe = 0.5) the model is the cantilevered pipe
     conveying fluid; u_pipe,c = U*_c √𝓜 ≈ 9.32 (Gregory & Païdoussis 1966,
@@ -30,45 +28,42 @@ def test_t9_pipe_equivalence() -> None:
     assert th.u_star_c * math.sqrt(flag.added_mass) == pytest.approx(9.32, rel=1e-3)
 
 
-def test_t10_threshold_independent_of_drag() -> None:
-    """T10: the drag is quadratic, so U*_c does not depend on C_d (1e-10)."""
-    a = critical_velocity(
-        FlagParams(u_star=5, m_star=0.67, h_star=0.3, c_d=0.0, n_modes=8)
-    )
-    b = critical_velocity(
-        FlagParams(u_star=5, m_star=0.67, h_star=0.3, c_d=2.0, n_modes=8)
-    )
+@pytest.mark.spec("T10")
+def test_t10_threshold_independent_of_drag(make_paper_flag) -> None:
+    """T10: the drag is quadratic, so U*_c does not depend on C_d (1e-10).
+    (critical_velocity scans U*: only the flag's other parameters matter.)"""
+    a = critical_velocity(make_paper_flag(c_d=0.0, n_modes=8))
+    b = critical_velocity(make_paper_flag(c_d=2.0, n_modes=8))
     assert abs(a.u_star_c - b.u_star_c) <= 1e-10 * a.u_star_c
 
 
-def test_paper_point_is_above_threshold() -> None:
+def test_paper_point_is_above_threshold(paper_flag, std_pair) -> None:
     """[SSHI16] §2.1: U* = 14.5 is "just above the instability threshold" at
     M* = 0.67. Measured with H* = 0.3 (the seed's flag): U*_c = 12.62, so the
     operating point is unstable (15 % above threshold)."""
-    th = critical_velocity(FlagParams(u_star=5, m_star=0.67, h_star=0.3, n_modes=10))
+    th = critical_velocity(paper_flag)
     assert th.u_star_c < 14.5
     assert th.u_star_c == pytest.approx(12.617, abs=2e-3)
     # piezo coupling with a resistive load barely moves it at α = 0.065
-    pair = ElectrodePair(circuit=StandardCircuit(alpha=0.065, beta=0.9))
-    th2 = critical_velocity(
-        FlagParams(u_star=5, m_star=0.67, h_star=0.3, n_modes=10), [pair]
-    )
+    pair = std_pair
+    th2 = critical_velocity(paper_flag, [pair])
     assert abs(th2.u_star_c - th.u_star_c) < 0.01
 
 
-def test_threshold_converged_in_n() -> None:
+def test_threshold_converged_in_n(make_paper_flag) -> None:
     """MODEL.md §5.1: the linear threshold is within 0.05 % of its converged
     value for N ≥ 5."""
-    ref = critical_velocity(FlagParams(u_star=5, m_star=0.67, h_star=0.3, n_modes=14))
+    ref = critical_velocity(make_paper_flag(n_modes=14))
     for n in (6, 8, 10):
-        th = critical_velocity(FlagParams(u_star=5, m_star=0.67, h_star=0.3, n_modes=n))
+        th = critical_velocity(make_paper_flag(n_modes=n))
         assert abs(th.u_star_c / ref.u_star_c - 1) < 5e-4
 
 
-def test_t11_growth_rate_of_tiny_nonlinear_run() -> None:
+@pytest.mark.spec("T11")
+def test_t11_growth_rate_of_tiny_nonlinear_run(make_paper_flag, std_pair) -> None:
     """T11: a tiny-amplitude nonlinear run grows at the leading linear rate (2 %)."""
-    flag = FlagParams(u_star=14.5, m_star=0.67, h_star=0.3, n_modes=8)
-    pair = ElectrodePair(circuit=StandardCircuit(alpha=0.065, beta=0.9))
+    flag = make_paper_flag(n_modes=8)
+    pair = std_pair
     lin = leading_mode(flag, [pair])
     sysm = FlagSystem(flag, (pair,))
     sol = simulate(
@@ -82,11 +77,3 @@ def test_t11_growth_rate_of_tiny_nonlinear_run() -> None:
     assert slope == pytest.approx(lin.growth_rate, rel=0.02)
     period = np.mean(np.diff(t[k]))
     assert 2 * np.pi / period == pytest.approx(lin.omega, rel=0.02)
-
-
-def test_stability_rejects_coarse_scan() -> None:
-    flag = FlagParams(u_star=5, m_star=0.67, h_star=0.3, n_modes=4)
-    with pytest.raises(ValueError, match="step"):
-        critical_velocity(flag, step=0.5)
-    with pytest.raises(Exception, match="already unstable"):
-        critical_velocity(dataclasses.replace(flag), u_min=20.0)

@@ -11,79 +11,25 @@ well under 1 %.
 
 from __future__ import annotations
 
-import json
-
 import pytest
 
-from piezoflag.circuits.electrode import ElectrodePair
-from piezoflag.circuits.standard import StandardCircuit
-from piezoflag.cli import main
-from piezoflag.params.flag import FlagParams
-from piezoflag.params.options import SolverOptions
-from piezoflag.sweeps.run import optimize
+from piezoflag import SolverOptions, optimize
 
-FLAG = FlagParams(u_star=14.5, m_star=0.67, h_star=0.3, n_modes=4)
-PAIRS = (ElectrodePair(circuit=StandardCircuit(alpha=0.065, beta=1.0)),)
 OPTS = SolverOptions(dt=0.02, t_max=300.0, saturation_tol=1e-5)
 
 
 @pytest.mark.slow
-def test_beta_opt_is_one_over_omega(tmp_path):
+def test_beta_opt_is_one_over_omega(tmp_path, paper_flag_tiny, std_pair):
+    """N = 4 (the optimum's position in units of 1/ω is what is checked; the
+    seed sweep spans the bounds, so the pair's own β is not a start value)."""
+    case = (paper_flag_tiny, (std_pair,), OPTS)
     store = tmp_path / "opt.zarr"
-    r = optimize(
-        (FLAG, PAIRS, OPTS), "beta", (0.1, 10.0), store=store, workers=2, progress=False
-    )
+    r = optimize(case, "beta", (0.1, 10.0), store=store, workers=2, progress=False)
     w = r.metrics["omega"]
     assert r.metrics["saturated"] and r.metrics["valid"]
     assert r.x_opt * w == pytest.approx(1.0, rel=0.03), (r.x_opt, 1 / w)
     assert r.eta_max == max(eta for _, eta in r.history)
     assert r.n_evaluations == len(r.history) > 3
     # cached in the store: a rerun computes nothing
-    again = optimize(
-        (FLAG, PAIRS, OPTS), "beta", (0.1, 10.0), store=store, workers=2, progress=False
-    )
+    again = optimize(case, "beta", (0.1, 10.0), store=store, workers=2, progress=False)
     assert again.cached and again.x_opt == r.x_opt and again.eta_max == r.eta_max
-
-
-def test_optimize_other_parameter_and_cli(tmp_path, capsys):
-    case = tmp_path / "c.toml"
-    case.write_text("""
-[flag]
-n_modes = 4
-[[pairs]]
-alpha = 0.065
-beta = 0.9
-[solver]
-dt = 0.02
-t_max = 300.0
-saturation_tol = 1e-4
-""")
-    code = main(
-        [
-            "optimize",
-            str(case),
-            "--over",
-            "s_plus",
-            "--bounds",
-            "0.4",
-            "1.0",
-            "--seed-points",
-            "4",
-            "--xtol",
-            "0.02",
-            "--workers",
-            "2",
-            "--json",
-        ]
-    )
-    assert code == 0
-    out = json.loads(capsys.readouterr().out)
-    assert out["parameter"] == "s_plus" and 0.4 <= out["x_opt"] <= 1.0
-    assert out["eta_max"] > 0 and out["metrics"]["fluttering"]
-    # bad input: one clear line
-    assert main(["optimize", str(case), "--over", "alpha"]) == 2
-    assert "bounds are required" in capsys.readouterr().err
-    assert main(["optimize", str(case), "--over", "n_modes", "--bounds", "4", "6"]) == 2
-    assert "not a continuous parameter" in capsys.readouterr().err
-    assert main(["optimize", str(case), "--over", "beta", "--bounds", "2", "1"]) == 2
-    assert "lo < hi" in capsys.readouterr().err

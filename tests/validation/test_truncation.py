@@ -11,6 +11,7 @@ or factor error in R₃ (MODEL.md (4.1)) destroys this scaling.
 from __future__ import annotations
 
 import numpy as np
+import pytest
 from scipy.integrate import cumulative_simpson, simpson
 
 from piezoflag import FlagParams, FlagSystem, mode_shapes
@@ -70,6 +71,7 @@ def _model_forces(sysm: FlagSystem, q, qd, qdd, linear: bool = False):
     return react, F2  # with q̇ = 0 the vacuum forcing is the bending force only
 
 
+@pytest.mark.spec("T6")
 def test_t6_truncation_order() -> None:
     rng = np.random.default_rng(0)
     q0, qd0, qdd0 = (rng.normal(size=N) / np.arange(1, N + 1) ** 2 for _ in range(3))

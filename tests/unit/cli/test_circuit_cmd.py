@@ -1,32 +1,21 @@
-"""``piezoflag circuit`` through its own register() (CIRCUITS.md §2 closed forms).
+"""``piezoflag circuit`` (cli/circuit_cmd.py), in-process (CIRCUITS.md §2
+closed forms).
 
-Tolerance 1e-6 relative on the power (the simulation reaches ~1e-15).
+Tolerance 1e-6 relative on the power (the simulation reaches ~1e-15). Bad
+input is checked with ``raise_errors=True``: the subcommand's own
+``ValueError``, before ``main`` turns it into one line on stderr.
 """
 
 from __future__ import annotations
 
-import argparse
-import json
-
 import pytest
 
-from piezoflag.circuits.sshi import inversion_from_q_i, p_sshi
-from piezoflag.circuits.standard import p_standard
-from piezoflag.cli import circuit_cmd
+from piezoflag import inversion_from_q_i, p_sshi, p_standard
 
 
-def _run(argv: list[str], capsys: pytest.CaptureFixture[str]) -> tuple[int, str]:
-    parser = argparse.ArgumentParser(prog="piezoflag")
-    sub = parser.add_subparsers(dest="command")
-    circuit_cmd.register(sub)
-    args = parser.parse_args(argv)
-    code = args.func(args)
-    return code, capsys.readouterr().out
-
-
-def test_sshi_json_matches_closed_form(capsys: pytest.CaptureFixture[str]) -> None:
+def test_sshi_json_matches_closed_form(cli) -> None:
     """CIRCUITS.md §2.2 at the Q_i = 1.9 optimum: p = 0.47927714."""
-    code, out = _run(
+    r = cli(
         [
             "circuit",
             "--motion",
@@ -43,10 +32,9 @@ def test_sshi_json_matches_closed_form(capsys: pytest.CaptureFixture[str]) -> No
             "1.779167",
             "--json",
         ],
-        capsys,
     )
-    assert code == 0
-    d = json.loads(out)
+    assert r.code == 0
+    d = r.json()
     exact = 0.25 * 2.0 * p_sshi(3.558334, inversion_from_q_i(1.9))
     assert d["power"] == pytest.approx(exact, rel=1e-6)
     assert d["closed_form_power"] == pytest.approx(exact, rel=1e-12)
@@ -58,9 +46,9 @@ def test_sshi_json_matches_closed_form(capsys: pytest.CaptureFixture[str]) -> No
     assert d["power_in"] == pytest.approx(d["power"] + d["switch_loss"], rel=1e-9)
 
 
-def test_standard_scaling_json(capsys: pytest.CaptureFixture[str]) -> None:
+def test_standard_scaling_json(cli) -> None:
     """MODEL.md (6.2): P = alpha^2 theta0^2 omega p(x)/(U*^2 ell)."""
-    code, out = _run(
+    r = cli(
         [
             "circuit",
             "--omega",
@@ -77,16 +65,15 @@ def test_standard_scaling_json(capsys: pytest.CaptureFixture[str]) -> None:
             "4",
             "--json",
         ],
-        capsys,
     )
-    d = json.loads(out)
-    assert code == 0 and d["inversion"] is None
+    d = r.json()
+    assert r.code == 0 and d["inversion"] is None
     assert d["power"] == pytest.approx(0.01 * 0.04 * 3 / 16 * p_standard(1.5), rel=1e-6)
 
 
-def test_rlc_and_inversion_options(capsys: pytest.CaptureFixture[str]) -> None:
+def test_rlc_and_inversion_options(cli) -> None:
     """sshi-rlc has no closed form; --inversion overrides --q-i (CIRCUITS.md §2.4)."""
-    _, out = _run(
+    r = cli(
         [
             "circuit",
             "--omega",
@@ -103,24 +90,24 @@ def test_rlc_and_inversion_options(capsys: pytest.CaptureFixture[str]) -> None:
             "3.558334",
             "--json",
         ],
-        capsys,
     )
-    d = json.loads(out)
+    d = r.json()
     assert d["closed_form_power"] is None and d["relative_error"] is None
     assert d["power"] == pytest.approx(0.48404909, rel=1e-6)
 
 
-def test_table_and_csv(tmp_path, capsys: pytest.CaptureFixture[str]) -> None:
+def test_table_and_csv(tmp_path, cli) -> None:
     """The readable table, and a CSV motion (no closed form reported)."""
-    code, out = _run(
-        ["circuit", "--omega", "1", "--theta0", "1", "--beta", "1"], capsys
-    )
-    assert code == 0 and "harvested power P" in out and "relative error" in out
+    r = cli(["circuit", "--omega", "1", "--theta0", "1", "--beta", "1"])
+    assert r.code == 0 and "harvested power P" in r.out and "relative error" in r.out
     f = tmp_path / "m.csv"
     f.write_text("t,theta\n" + "".join(f"{0.05 * k},{0.0}\n" for k in range(20)))
     with pytest.raises(ValueError, match="too short"):
-        _run(["circuit", "--motion", "csv", "--csv", str(f), "--beta", "1"], capsys)
+        cli(
+            ["circuit", "--motion", "csv", "--csv", f, "--beta", "1"],
+            raise_errors=True,
+        )
     with pytest.raises(ValueError, match="--csv"):
-        _run(["circuit", "--motion", "csv", "--beta", "1"], capsys)
+        cli(["circuit", "--motion", "csv", "--beta", "1"], raise_errors=True)
     with pytest.raises(ValueError, match="omega"):
-        _run(["circuit", "--theta0", "1", "--beta", "1"], capsys)
+        cli(["circuit", "--theta0", "1", "--beta", "1"], raise_errors=True)

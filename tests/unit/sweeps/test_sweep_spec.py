@@ -11,8 +11,6 @@ import numpy as np
 import pytest
 
 from piezoflag.case.toml import parse_case
-from piezoflag.circuits.electrode import ElectrodePair
-from piezoflag.circuits.standard import StandardCircuit
 from piezoflag.sweeps.run import sweep
 from piezoflag.sweeps.spec import apply_point, parse_sweep, validate_points
 
@@ -174,10 +172,7 @@ def test_bare_name_ambiguous_with_two_pairs():
         ({"s_minus": [0.2, 0.9], "s_plus": [0.5, 1.0]}, ValueError, "s_minus < s_plus"),
     ],
 )
-def test_bad_values_fail_before_any_run(axes, exc, match):
-    from piezoflag.params.flag import FlagParams
-
-    flag = FlagParams(u_star=14.5, m_star=0.67, h_star=0.3, n_modes=4)
-    pairs = (ElectrodePair(circuit=StandardCircuit(alpha=0.065, beta=1.0)),)
+def test_bad_values_fail_before_any_run(paper_flag_tiny, std_pair, axes, exc, match):
+    pairs = (std_pair,)
     with pytest.raises(exc, match=match):
-        sweep((flag, pairs), workers=1, progress=False, **axes)
+        sweep((paper_flag_tiny, pairs), workers=1, progress=False, **axes)

@@ -1,4 +1,4 @@
-"""Sweep results and their store: layout, metadata, resume, refusal, export.
+"""Sweep results and their store (sweeps/): layout, metadata, resume, refusal.
 
 Small, fast cases (N = 4 modes, dt = 0.02, saturation_tol = 1e-4); every
 comparison of results is exact (bit for bit), since every point is a
@@ -7,64 +7,30 @@ deterministic function of the sweep description.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 
-import numpy as np
 import pytest
 import xarray as xr
 import zarr
 
-from piezoflag.circuits.electrode import ElectrodePair
-from piezoflag.circuits.standard import StandardCircuit
-from piezoflag.cli import main
-from piezoflag.params.flag import FlagParams
-from piezoflag.params.options import SolverOptions
+from piezoflag import SolverOptions
 from piezoflag.sweeps.run import open_store, sweep
-from piezoflag.sweeps.store import BOOKKEEPING_VARS
 
-FLAG = FlagParams(u_star=14.5, m_star=0.67, h_star=0.3, n_modes=4)
-PAIRS = (ElectrodePair(circuit=StandardCircuit(alpha=0.065, beta=1.0)),)
 OPTS = SolverOptions(dt=0.02, t_max=300.0, saturation_tol=1e-4)
 AXES = {"u_star": [14.0, 14.5], "beta": [0.3, 0.9, 3.0], "chain_length": 2}
 
-CASE_TOML = """
-[flag]
-u_star = 14.5
-m_star = 0.67
-h_star = 0.3
-n_modes = 4
-[[pairs]]
-alpha = 0.065
-beta = 1.0
-[solver]
-dt = 0.02
-t_max = 300.0
-saturation_tol = 1e-4
-[sweep]
-u_star = [14.0, 14.5]
-beta = [0.3, 0.9, 3.0]
-chain_length = 2
-"""
 
-
-def assert_same_results(a: xr.Dataset, b: xr.Dataset) -> None:
-    """Every non-bookkeeping variable equal bit for bit (NaN == NaN)."""
-    assert set(a.data_vars) == set(b.data_vars)
-    for v in a.data_vars:
-        if v in BOOKKEEPING_VARS:
-            continue
-        x, y = a[v].values, b[v].values
-        if x.dtype.kind == "f":
-            assert np.array_equal(x, y, equal_nan=True), v
-        else:
-            assert np.array_equal(x, y), v
-    for c in a.coords:
-        assert np.array_equal(a[c].values, b[c].values), c
+@pytest.fixture(scope="module")
+def case(paper_flag_tiny, std_pair):
+    """(flag, pairs, options): the paper's flag at N = 4 on the standard load
+    (β is swept in every test, so the pair's own β never enters a result)."""
+    return paper_flag_tiny, (std_pair,), OPTS
 
 
 @pytest.fixture(scope="module")
-def reference() -> xr.Dataset:
-    return sweep((FLAG, PAIRS, OPTS), workers=1, progress=False, **AXES)
+def reference(case) -> xr.Dataset:
+    return sweep(case, workers=1, progress=False, **AXES)
 
 
 def test_dataset_layout_and_metadata(reference):
@@ -96,28 +62,32 @@ def test_dataset_layout_and_metadata(reference):
     assert json.loads(ds.attrs["swept"]) == ["u_star", "beta"]
 
 
-def test_process_pool_equals_serial(reference):
-    ds = sweep((FLAG, PAIRS, OPTS), workers=2, progress=False, **AXES)
-    assert_same_results(reference, ds)
+def test_process_pool_equals_serial(reference, case, assert_same_dataset):
+    ds = sweep(case, workers=2, progress=False, **AXES)
+    assert_same_dataset(reference, ds)
 
 
-def test_store_written_resumed_and_readable(tmp_path, reference):
+def test_store_written_resumed_and_readable(
+    tmp_path, reference, case, assert_same_dataset
+):
     path = tmp_path / "s.zarr"
-    ds = sweep((FLAG, PAIRS, OPTS), store=path, workers=1, progress=False, **AXES)
-    assert_same_results(reference, ds)
+    ds = sweep(case, store=path, workers=1, progress=False, **AXES)
+    assert_same_dataset(reference, ds)
     # the store is self-describing: xarray opens it on its own
     raw = xr.open_zarr(path, consolidated=False)
     assert raw.efficiency.dims == ("u_star", "beta")
     assert "piezoflag" in raw.attrs
     # complete store: rerun computes nothing
-    again = sweep((FLAG, PAIRS, OPTS), store=path, workers=1, progress=False, **AXES)
+    again = sweep(case, store=path, workers=1, progress=False, **AXES)
     assert (again.compute_count == 1).all() and (again.run == 1).all()
-    assert_same_results(reference, open_store(path))
+    assert_same_dataset(reference, open_store(path))
 
 
-def test_partial_store_resumes_only_missing_points(tmp_path, reference):
+def test_partial_store_resumes_only_missing_points(
+    tmp_path, reference, case, assert_same_dataset
+):
     path = tmp_path / "s.zarr"
-    sweep((FLAG, PAIRS, OPTS), store=path, workers=1, progress=False, **AXES)
+    sweep(case, store=path, workers=1, progress=False, **AXES)
     # forget three points as a crash would: done flag back to False
     g = zarr.open_group(str(path), mode="r+")
     done = g["done"][...]
@@ -125,29 +95,28 @@ def test_partial_store_resumes_only_missing_points(tmp_path, reference):
     for i in lost:
         done[i] = False
     g["done"][...] = done
-    ds = sweep((FLAG, PAIRS, OPTS), store=path, workers=2, progress=False, **AXES)
-    assert_same_results(reference, ds)
+    ds = sweep(case, store=path, workers=2, progress=False, **AXES)
+    assert_same_dataset(reference, ds)
     run = ds.run.values
     assert all(run[i] == 2 for i in lost)
     assert int((run == 2).sum()) == len(lost)
 
 
-def test_incompatible_store_refused_then_overwritten(tmp_path):
+def test_incompatible_store_refused_then_overwritten(tmp_path, case):
     path = tmp_path / "s.zarr"
-    sweep((FLAG, PAIRS, OPTS), store=path, workers=1, progress=False, beta=[0.9])
-    other = FlagParams(u_star=14.5, m_star=0.5, h_star=0.3, n_modes=4)
+    sweep(case, store=path, workers=1, progress=False, beta=[0.9])
+    flag, pairs, opts = case
+    other = dataclasses.replace(flag, m_star=0.5)
     with pytest.raises(
         ValueError,
         match=r"other settings.*m_star: 0\.67 \(store\) vs "
         r"0\.5 \(requested\).*--overwrite",
     ):
-        sweep((other, PAIRS, OPTS), store=path, workers=1, progress=False, beta=[0.9])
+        sweep((other, pairs, opts), store=path, workers=1, progress=False, beta=[0.9])
     with pytest.raises(ValueError, match="sweep"):
-        sweep(
-            (FLAG, PAIRS, OPTS), store=path, workers=1, progress=False, beta=[0.9, 1.0]
-        )
+        sweep(case, store=path, workers=1, progress=False, beta=[0.9, 1.0])
     ds = sweep(
-        (other, PAIRS, OPTS),
+        (other, pairs, opts),
         store=path,
         workers=1,
         progress=False,
@@ -157,24 +126,24 @@ def test_incompatible_store_refused_then_overwritten(tmp_path):
     assert json.loads(ds.attrs["parameters"])["m_star"] == 0.5
 
 
-def test_store_from_other_version_refused(tmp_path):
+def test_store_from_other_version_refused(tmp_path, case):
     path = tmp_path / "s.zarr"
-    sweep((FLAG, PAIRS, OPTS), store=path, workers=1, progress=False, beta=[0.9])
+    sweep(case, store=path, workers=1, progress=False, beta=[0.9])
     g = zarr.open_group(str(path), mode="r+")
     meta = dict(g.attrs["piezoflag"])
     meta["version"] = "0.0.1"
     g.attrs["piezoflag"] = meta
     with pytest.raises(ValueError, match=r"made by piezoflag '0\.0\.1'"):
-        sweep((FLAG, PAIRS, OPTS), store=path, workers=1, progress=False, beta=[0.9])
+        sweep(case, store=path, workers=1, progress=False, beta=[0.9])
 
 
-def test_foreign_directory_never_deleted(tmp_path):
+def test_foreign_directory_never_deleted(tmp_path, case):
     path = tmp_path / "data"
     path.mkdir()
     (path / "keep.txt").write_text("precious")
     with pytest.raises(ValueError, match="not a piezoflag sweep store"):
         sweep(
-            (FLAG, PAIRS, OPTS),
+            case,
             store=path,
             workers=1,
             progress=False,
@@ -184,10 +153,10 @@ def test_foreign_directory_never_deleted(tmp_path):
     assert (path / "keep.txt").exists()
 
 
-def test_failed_points_recorded_and_sweep_carries_on():
+def test_failed_points_recorded_and_sweep_carries_on(case):
     # t_max = 50 cannot saturate from the initial perturbation: T_MAX
     ds = sweep(
-        (FLAG, PAIRS, OPTS),
+        case,
         workers=1,
         progress=False,
         **{"solver.t_max": [50.0, 300.0], "beta": [0.9]},
@@ -197,44 +166,9 @@ def test_failed_points_recorded_and_sweep_carries_on():
     assert ds.done.all()
 
 
-def test_cli_sweep_export_and_errors(tmp_path, capsys, reference):
-    case = tmp_path / "case.toml"
-    case.write_text(CASE_TOML)
-    store = tmp_path / "c.zarr"
-    assert (
-        main(["sweep", str(case), "--store", str(store), "--workers", "1", "--quiet"])
-        == 0
-    )
-    out = capsys.readouterr().out
-    assert "6 done, 0 failed" in out and "best efficiency" in out
-    nc, csv = tmp_path / "c.nc", tmp_path / "c.csv"
-    assert main(["export", str(store), "--netcdf", str(nc), "--csv", str(csv)]) == 0
-    back = xr.open_dataset(nc)
-    assert np.array_equal(back.efficiency.values, reference.efficiency.values)
-    assert json.loads(back.attrs["parameters"])["m_star"] == 0.67
-    import pandas as pd
-
-    df = pd.read_csv(csv, comment="#")
-    assert len(df) == 6 and "power_per_pair_0" in df and "beta" in df
-    np.testing.assert_array_equal(
-        df.sort_values(["u_star", "beta"]).efficiency.values,
-        reference.efficiency.values.ravel(),
-    )
-    # bad input: one clear line, exit code 2
-    bad = tmp_path / "bad.toml"
-    bad.write_text(CASE_TOML.replace("beta = [0.3, 0.9, 3.0]", "beta = [0.3, -1.0]"))
-    assert (
-        main(["sweep", str(bad), "--store", str(tmp_path / "b.zarr"), "--quiet"]) == 2
-    )
-    err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and "beta=-1.0" in err[0] and "beta must be in" in err[0]
-    assert main(["export", str(tmp_path / "nope.zarr"), "--csv", str(csv)]) == 2
-    assert "does not exist" in capsys.readouterr().err
-    assert main(["export", str(store)]) == 2
-    assert "--netcdf" in capsys.readouterr().err
-
-
-def test_second_writer_is_refused_and_stale_lock_taken_over(tmp_path, reference):
+def test_second_writer_is_refused_and_stale_lock_taken_over(
+    tmp_path, reference, case, assert_same_dataset
+):
     """One writer per store: a live process's lock is refused with a clear
     error; a lock left by a dead process (SIGKILL) is taken over. The finished
     store opens in xarray with consolidated metadata, without a warning."""
@@ -250,13 +184,13 @@ def test_second_writer_is_refused_and_stale_lock_taken_over(tmp_path, reference)
         with pytest.raises(
             ValueError, match=f"another piezoflag process \\(PID {sleeper.pid}"
         ):
-            sweep((FLAG, PAIRS, OPTS), store=path, workers=1, progress=False, **AXES)
+            sweep(case, store=path, workers=1, progress=False, **AXES)
     finally:
         sleeper.kill()
         sleeper.wait()
     # the owner is gone: its lock is stale and the sweep proceeds
-    ds = sweep((FLAG, PAIRS, OPTS), store=path, workers=1, progress=False, **AXES)
-    assert_same_results(reference, ds)
+    ds = sweep(case, store=path, workers=1, progress=False, **AXES)
+    assert_same_dataset(reference, ds)
     assert not lock.exists()
     with warnings.catch_warnings():
         warnings.simplefilter("error")
