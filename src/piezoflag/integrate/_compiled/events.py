@@ -43,7 +43,11 @@ from piezoflag.circuits.hybrid import (
     T_TARGET,
     jump,
 )
-from piezoflag.circuits.switching import SW_SCHED, accept_extremum, commit_extremum
+from piezoflag.circuits.switching import (
+    SW_SCHED,
+    accept_extremum,
+    commit_extremum,
+)
 from piezoflag.integrate._compiled.hermite import hermite, hermite_root
 from piezoflag.model.layout import L_HARV, L_J, L_SWITCH, L_V
 
