@@ -50,28 +50,26 @@ from piezoflag.circuits.registry import Circuit
 from piezoflag.circuits.sshi import SSHICircuit, p_sshi
 from piezoflag.circuits.sshi_rlc import SSHIRLCCircuit
 from piezoflag.circuits.standard import StandardCircuit, p_standard
-from piezoflag.paper.common import (
+from piezoflag.paper.constants import (
     ALPHA_EXP,
     BETA_OPEN,
     FULL,
     GAMMA_LC,
     Q_I,
     QUICK,
-    RECORD_KEYS,
     Resolution,
-    dataset_attrs,
-    full_pair,
-    import_xarray,
-    last_cycles_window,
-    optimum_over_beta,
-    pmap,
-    records_to_vars,
     resolution_flag,
     resolution_options,
-    seed_records,
-    spectral_fraction,
-    summarize,
 )
+from piezoflag.paper.datasets import (
+    RECORD_KEYS,
+    dataset_attrs,
+    import_xarray,
+    pmap,
+    records_to_vars,
+)
+from piezoflag.paper.metrics import last_cycles_window, spectral_fraction, summarize
+from piezoflag.paper.optima import full_pair, optimum_over_beta, seed_records
 from piezoflag.params.flag import FlagParams
 from piezoflag.params.options import SolverOptions
 
