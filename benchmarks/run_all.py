@@ -131,7 +131,7 @@ def bench_rhs() -> None:
         cl = np.zeros(1, np.bool_)
         w_new = make_work(n_modes, nqq, 1, b.end_slopes.shape[0])
         w_old = np.zeros((9 + 4 * n_modes + 2, max(nqq, 4 * n_modes + 3)))
-        times = {}
+        times: dict[str, float] = {}
         reps = 2000
         packed = (
             x.copy(),
@@ -141,15 +141,22 @@ def bench_rhs() -> None:
             sysm.kernel_model(),
             w_new,
         )
-        _loop_packed(10, *packed)
-        times["numba"] = C.best_of(lambda a=packed, r=reps: _loop_packed(r, *a)) / reps
+        runs = {
+            "numba": lambda a=packed, r=reps: _loop_packed(r, *a),
+        }
         for name, loop, wk in (
-            ("numba_v1", loop_v1, w_new),
+            ("numba_v1", loop_v1, w_new.copy()),
             ("numba_v0", loop_v0, w_old),
         ):
             args = (x.copy(), cl, np.zeros(sysm.n_state), np.zeros(3), *common, wk)
-            loop(10, *args)
-            times[name] = C.best_of(lambda a=args, lp=loop, r=reps: lp(r, *a)) / reps
+            runs[name] = lambda a=args, lp=loop, r=reps: lp(r, *a)
+        for fn in runs.values():  # compile and warm up
+            fn()
+        # interleaved rounds, best of each: no kernel gets a warmer machine
+        for _ in range(3):
+            for name, fn in runs.items():
+                t = C.best_of(fn) / reps
+                times[name] = min(times.get(name, np.inf), t)
         times["numpy"] = (
             C.best_of(lambda s=sysm, xx=x: [s.rhs(0.0, xx) for _ in range(50)]) / 50
         )
