@@ -79,6 +79,7 @@ def optimal_x(circuit: Circuit) -> float:
 
     Examples
     --------
+    >>> from piezoflag import ElectrodePair, SSHICircuit, StandardCircuit
     >>> optimal_x(StandardCircuit(alpha=0.1, beta=1.0))
     1.0
     >>> round(optimal_x(SSHICircuit(alpha=0.1, beta=1.0, q_i=1.9)), 4)
@@ -146,6 +147,7 @@ def contiguous_pairs(
 
     Examples
     --------
+    >>> from piezoflag import ElectrodePair, SSHICircuit, StandardCircuit
     >>> ps = contiguous_pairs(StandardCircuit(alpha=0.1, beta=1.0), (0.4,), (1.0, 2.0))
     >>> [(p.s_minus, p.s_plus, p.circuit.beta) for p in ps]
     [(0.0, 0.4, 1.0), (0.4, 1.0, 2.0)]
@@ -291,6 +293,7 @@ def predict_electrode(
     --------
     >>> import dataclasses
     >>> from piezoflag.case import PAPER_FLAG
+    >>> from piezoflag import ElectrodePair, SSHICircuit, StandardCircuit
     >>> pr = predict_electrode(dataclasses.replace(PAPER_FLAG, n_modes=6),
     ...     StandardCircuit(alpha=0.1, beta=1.0))
     >>> pr.gain > 1.0, 0.0 <= pr.s_minus < pr.s_plus <= 1.0
@@ -565,6 +568,7 @@ def optimize_electrode(
     --------
     >>> import dataclasses
     >>> from piezoflag.case import PAPER_FLAG
+    >>> from piezoflag import ElectrodePair, SSHICircuit, StandardCircuit
     >>> opt = optimize_electrode(dataclasses.replace(PAPER_FLAG, n_modes=6),
     ...     StandardCircuit(alpha=0.1, beta=1.0), grid="none", maxfev=8)
     >>> opt.efficiency > 0
