@@ -20,7 +20,7 @@ def default_time_step(system: FlagSystem) -> float:
     0.03 without switching circuits, 0.008 with SSHI pairs, and never above
     0.6 × the RK4 stability limit 2.8/ω_N, with ω_N = λ_N²/(U*√(1 + 𝓜))
     the highest modal frequency (docs/model.md §6.2): at U* = 14.5 the cap is
-    0.029 for N = 10 and 0.012 for N = 16.
+    0.029 for N = 10 and 0.011 for N = 16.
 
     Examples
     --------

@@ -27,7 +27,7 @@ class SolverOptions:
         chosen by measured accuracy (benchmarks/README.md): 0.03 when no pair
         switches, 0.008 with SSHI pairs (each inversion makes the high modes
         ring into the next trigger, so the switch times need the finer step),
-        and never above half the RK4 stability limit 2.8/ω_N. See
+        and never above 0.6 × the RK4 stability limit 2.8/ω_N. See
         :func:`piezoflag.integrate.default_time_step`.
     t_max
         Longest simulated time; the run reports ``saturated=False`` if the
