@@ -9,7 +9,8 @@ linearised with its switch open: switching is nonlinear):
 
 which for the resistive load is v̇_p + v_p/β_p + (α/(U* ℓ_p)) χ_pᵀ q̇ = 0. Only the
 states a circuit uses in mode 0 enter (v always; j where its row or column of
-F is non-zero), so a one-state circuit adds no spurious neutral mode.
+F is non-zero), so a one-state circuit adds no spurious neutral mode; an open
+electrode (dv/dt = F_vg g only) is the stiffness v = F_vg χ_pᵀ q.
 
 The drag is quadratic, so the threshold does not depend on C_d.
 """
@@ -71,9 +72,17 @@ def linear_matrix(
         for k, pr in enumerate(pairs)
     ]
     flows = [c.flow_matrix(0) for c in circuits]
+    # a pair whose v has no dynamics of its own (dv/dt = F_vg g: an open
+    # electrode) integrates to v = F_vg χ_pᵀ q at the trivial state: it is a
+    # stiffness, not a state (keeping it would add a neutral mode σ = 0)
+    static = [not np.any(f[0, :2] != 0) and not np.any(f[1, :] != 0) for f in flows]
     active = [
-        [k for k in (0, 1) if k == 0 or np.any(f[k, :3] != 0) or np.any(f[:, k] != 0)]
-        for f in flows
+        []
+        if st
+        else [
+            k for k in (0, 1) if k == 0 or np.any(f[k, :3] != 0) or np.any(f[:, k] != 0)
+        ]
+        for f, st in zip(flows, static, strict=True)
     ]
     n_el = sum(len(a) for a in active)
     A = np.zeros((2 * n + n_el, 2 * n + n_el))
@@ -82,6 +91,9 @@ def linear_matrix(
     A[n : 2 * n, n : 2 * n] = -Cd / m
     row = 2 * n
     for p, (c, f, act) in enumerate(zip(circuits, flows, active, strict=True)):
+        if static[p]:
+            A[n : 2 * n, :n] += np.outer(chi[p] * c.coupling, f[0, 2] * chi[p]) / m
+            continue
         idx = [row + a for a in range(len(act))]
         # the pair's moment on the flag, −(α/U*) v_p χ_p, moved to the right
         A[n : 2 * n, idx[0]] = (chi[p] * c.coupling) / m
