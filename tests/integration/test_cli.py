@@ -74,7 +74,7 @@ def test_run_sshi_json(cli) -> None:
 
 def test_run_table(cli) -> None:
     r = cli(["run", "--modes", "4", "--t-max", "200"])
-    assert r.code in (0, 1)
+    assert r.code in (0, 3)  # 3: T_MAX, no saturated cycle by t = 200
     assert "amplitude" in r.out
 
 

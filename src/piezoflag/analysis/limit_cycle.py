@@ -110,12 +110,19 @@ class LimitCycle:
     saturated, periodic, valid, blew_up, fluttering : bool
         Flags: converged cycle (periodic, or statistically stationary when
         ``periodic`` is False); inside the cubic model's range
-        (:data:`VALID_MAX_TIP_SLOPE`, :data:`VALID_MAX_AMPLITUDE`); blow-up;
-        self-sustained oscillation (False if the perturbation decayed).
+        (:data:`VALID_MAX_TIP_SLOPE`, :data:`VALID_MAX_AMPLITUDE`; True for a
+        decayed run, whose answer A = P_e = η = 0 is valid); physical blow-up
+        (the flag left the range of the model); self-sustained oscillation
+        (False if the perturbation decayed: status DECAYED, the flag is
+        stable). A numerical failure is none of these: see
+        :attr:`numerical_failure`.
     period_multiplicity : int
         m of a period-m cycle (1: simple cycle; 0: not periodic).
     status : Status
         Raw outcome of the integration.
+    n_cycles : int
+        Up-crossings recorded over the whole run (including the rows that a
+        very long run's bounded cycle table did not keep).
     """
 
     amplitude: float
@@ -150,9 +157,16 @@ class LimitCycle:
         return 2.0 * math.pi * self.frequency
 
     @property
+    def numerical_failure(self) -> bool:
+        """The step was above RK4's stability limit (status
+        NUMERICAL_INSTABILITY): the run says nothing about the physics;
+        :attr:`message` gives the limit and what to do."""
+        return self.status is Status.NUMERICAL_INSTABILITY
+
+    @property
     def message(self) -> str:
         """Human-readable outcome, including validity."""
-        msg = self.status.value
+        msg = self.solution.message
         if self.fluttering and not self.blew_up and not self.valid:
             msg += (
                 f"; outside the cubic model's validity (max tip slope "
@@ -197,11 +211,7 @@ class LimitCycle:
             "n_cycles": self.n_cycles,
             "t_end": self.t_end,
             "parameters": params_dict(sysm.flag, sysm.pairs),
-            "solver": {
-                "dt": self.solution.options.dt,
-                "backend": self.solution.options.backend,
-                "saturation_tol": self.solution.options.saturation_tol,
-            },
+            "solver": _solver_dict(self.solution),
             "conventions": CONVENTIONS,
             "version": __version__,
         }
@@ -219,6 +229,22 @@ CONVENTIONS: dict[str, str] = {
     "zeta = 1/sqrt(1+4Q_i^2)",
     "sshi_trigger": "extrema of Delta theta_p located inside the step",
 }
+
+
+def _solver_dict(sol: Solution) -> dict[str, Any]:
+    """The solver part of :meth:`LimitCycle.to_dict`: the step, its stability
+    limit and what the bounded records dropped."""
+    opts, lim = sol.options, sol.step_limit
+    return {
+        "dt": opts.dt,
+        "backend": opts.backend,
+        "saturation_tol": opts.saturation_tol,
+        "dt_limit": None if lim is None else lim.limit,
+        "fastest_time_scale": None if lim is None else lim.scale,
+        "samples_dropped": sol.samples_dropped,
+        "cycles_dropped": sol.cycles_dropped,
+        "events_dropped": sol.events_dropped,
+    }
 
 
 def analyse(
@@ -251,7 +277,10 @@ def analyse(
     K = average_cycles if average_cycles is not None else sol.options.average_cycles
     cyc = sol.cycles
     blew = sol.status in (Status.BLEW_UP, Status.SINGULAR)
+    numerical = sol.status is Status.NUMERICAL_INSTABILITY
+    # a decayed run's answer is the rest state, whatever its transient was
     decayed = sol.status is Status.DECAYED
+    n_cycles = len(cyc) + sol.cycles_dropped
     # γ of the switched circuits that invert (NaN for the others)
     inv = tuple(float(getattr(p.circuit, "gamma_inv", math.nan)) for p in sysm.pairs)
     nan = math.nan
@@ -264,7 +293,7 @@ def analyse(
         K = m * -(-K // m)
     # cycle 0 is incomplete (it starts at t = 0): need K + 1 up-crossings after it
     K = min(K, max(len(cyc) - 2, 0))
-    if blew or K < 1:
+    if blew or numerical or decayed or K < 1:
         z = tuple(nan for _ in range(P))
         return LimitCycle(
             amplitude=0.0 if decayed else nan,
@@ -288,7 +317,7 @@ def analyse(
             blew_up=blew,
             fluttering=False,
             status=sol.status,
-            n_cycles=len(cyc),
+            n_cycles=n_cycles,
             t_end=sol.t_end,
             amplitude_definition=amplitude,
             solution=sol,
@@ -340,7 +369,7 @@ def analyse(
         period_multiplicity=sol.period_multiplicity,
         fluttering=True,
         status=sol.status,
-        n_cycles=len(cyc),
+        n_cycles=n_cycles,
         t_end=sol.t_end,
         amplitude_definition=amplitude,
         solution=sol,
@@ -354,6 +383,7 @@ def limit_cycle(
     x0: np.ndarray | None = None,
     *,
     amplitude: Literal["peak_to_peak", "half"] = "peak_to_peak",
+    max_steps: int | None = None,
 ) -> LimitCycle:
     """Run from a small perturbation (or ``x0``) to the saturated limit cycle.
 
@@ -369,6 +399,8 @@ def limit_cycle(
         Initial state (e.g. a neighbour's ``solution.x_end``).
     amplitude
         Amplitude definition for A and η.
+    max_steps
+        Cap on the steps of the run (see :func:`~piezoflag.integrate.simulate`).
 
     Returns
     -------
@@ -383,5 +415,5 @@ def limit_cycle(
     (True, 0.71)
     """
     sysm = FlagSystem(flag, tuple(pairs))
-    sol = simulate(sysm, options, x0)
+    sol = simulate(sysm, options, x0, max_steps=max_steps)
     return analyse(sol, amplitude=amplitude)

@@ -4,16 +4,68 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import math
+import sys
 
-from piezoflag.analysis.limit_cycle import limit_cycle
+from piezoflag.analysis.limit_cycle import LimitCycle, limit_cycle
 from piezoflag.cli._common import (
     add_case_arguments,
     case_from_args,
     print_json,
     print_table,
 )
+from piezoflag.integrate.limits import DEFAULT_MAX_STEPS
+from piezoflag.integrate.solution import Status
 
 ORDER = 10
+
+#: Exit codes of the commands that compute one answer (``run``, ``stability``).
+EXIT_OK = 0  # a valid answer, "no flutter" (DECAYED) included
+EXIT_BAD_INPUT = 2  # bad input (cli.main's handler)
+EXIT_NO_ANSWER = 3  # the run gave no valid answer (see EPILOG)
+EXIT_INTERRUPTED = 130  # Ctrl-C (cli.main's handler)
+
+EPILOG = """\
+exit status:
+  0    a valid answer: the limit cycle saturated (periodic or statistically
+       stationary) inside the cubic model's validity, or the oscillation
+       decayed (DECAYED: the flag is stable, A = P_e = eta = 0)
+  2    bad input: an option or case value out of range, or t_max/dt above
+       --max-steps
+  3    no valid answer: physical blow-up (BLEW_UP), numerical instability
+       (NUMERICAL_INSTABILITY: dt above the RK4 stability limit), singular
+       mass matrix (SINGULAR), t_max reached before the cycle saturated
+       (T_MAX), or a saturated cycle outside the cubic model's validity
+       (tip slope > 0.8 or A > 1); the message says which and what to do
+  130  interrupted (Ctrl-C)
+"""
+
+
+def exit_code(lc: LimitCycle) -> int:
+    """The exit status of ``run`` for a result (see :data:`EPILOG`).
+
+    Examples
+    --------
+    >>> from types import SimpleNamespace as NS
+    >>> exit_code(NS(status=Status.DECAYED, saturated=False, valid=True))
+    0
+    >>> exit_code(NS(status=Status.BLEW_UP, saturated=False, valid=False))
+    3
+    """
+    if lc.status is Status.DECAYED or (lc.saturated and lc.valid):
+        return EXIT_OK
+    return EXIT_NO_ANSWER
+
+
+def _count(text: str) -> int:
+    """A whole number, also written as 1e9."""
+    try:
+        value = float(text)
+    except ValueError:
+        value = math.nan
+    if not (math.isfinite(value) and value == int(value)):
+        raise argparse.ArgumentTypeError(f"not a whole number: {text!r}")
+    return int(value)
 
 
 def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
@@ -24,10 +76,22 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
         description="Run from a small perturbation to the saturated limit cycle. "
         "Defaults: U*=14.5, M*=0.67, H*=0.3, C_d=1.8, electrode 0,1, alpha=0.065, "
         "beta=0.9, standard circuit, N=10.",
+        epilog=EPILOG,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     add_case_arguments(p)
-    p.add_argument("--dt", type=float, help="time step (default 0.01)")
+    p.add_argument(
+        "--dt",
+        type=float,
+        help="time step (default: automatic, inside the RK4 stability limit of "
+        "every time scale; a larger step gives NUMERICAL_INSTABILITY)",
+    )
     p.add_argument("--t-max", type=float, help="longest simulated time (default 1500)")
+    p.add_argument(
+        "--max-steps",
+        type=_count,
+        help=f"cap on the steps t_max/dt of the run (default {DEFAULT_MAX_STEPS:.0e})",
+    )
     p.add_argument(
         "--device",
         help="SI device TOML ([device] table, as for `convert`): "
@@ -67,7 +131,7 @@ def run(args: argparse.Namespace) -> int:
         solver = dataclasses.replace(
             solver, t_max=args.t_max, t_min=min(solver.t_min, args.t_max)
         )
-    lc = limit_cycle(case.flag, case.pairs, solver)
+    lc = limit_cycle(case.flag, case.pairs, solver, max_steps=args.max_steps)
     d = lc.to_dict()
     si = None
     if device is not None:
@@ -85,7 +149,9 @@ def run(args: argparse.Namespace) -> int:
             ("status", d["status"]),
             ("saturated", lc.saturated),
             ("valid", lc.valid),
+            ("fluttering", lc.fluttering),
             ("blew_up", lc.blew_up),
+            ("numerical_failure", lc.numerical_failure),
             ("amplitude A (peak-to-peak, L)", lc.amplitude),
             ("frequency f (U/L)", lc.frequency),
             ("harvested power P_e", lc.power),
@@ -111,5 +177,9 @@ def run(args: argparse.Namespace) -> int:
             ]
             if "inductance_h" in si:
                 rows.append(("switch inductance [H]", si["inductance_h"]))
-        print_table(rows, title=f"piezoflag run — {lc.message}")
-    return 0 if lc.saturated or not lc.fluttering else 1
+        print_table(rows, title=f"piezoflag run — {lc.status.name}")
+        print(lc.message)
+    code = exit_code(lc)
+    if code != EXIT_OK:
+        print(f"piezoflag run: {lc.status.name}: {lc.message}", file=sys.stderr)
+    return code

@@ -1,7 +1,8 @@
 """The compiled RK4 backend: buffers in, :class:`Solution` out.
 
 The time loop itself is compiled (:mod:`piezoflag.integrate._compiled`); this
-module sizes its output buffers, packs the options and builds the result.
+module sizes its output buffers (bounded whatever t_max/dt,
+:mod:`piezoflag.integrate.limits`), packs the options and builds the result.
 """
 
 from __future__ import annotations
@@ -10,7 +11,12 @@ import numpy as np
 from numpy.typing import NDArray
 
 from piezoflag.circuits.switching import new_state
-from piezoflag.integrate._compiled.cycles import CS_PERIOD, new_cycle_state
+from piezoflag.integrate import limits
+from piezoflag.integrate._compiled.cycles import (
+    CS_DROPPED,
+    CS_PERIOD,
+    new_cycle_state,
+)
 from piezoflag.integrate._compiled.events import new_pair_state
 from piezoflag.integrate._compiled.loop import (
     LoopOptions,
@@ -36,12 +42,14 @@ def simulate_rk4(
     dt = float(step.dt)
     lay = system.layout
     n_steps = int(np.ceil(cycle.t_max / dt - 1e-9))
-    n_rec = n_steps // step.record_stride + 2
+    n_rec = min(n_steps // step.record_stride + 2, limits.sample_capacity(lay.n_state))
+    n_cyc = min(n_steps // 8 + 16, limits.CYCLE_ROWS)
+    n_ev = min(max(16, n_steps // 4), limits.EVENT_ROWS) if lay.n_pairs else 1
     out = Records(
         rec=np.zeros((n_rec, lay.n_state)),
         rec_t=np.zeros(n_rec),
-        cyc=np.zeros((n_steps // 8 + 16, 3 + lay.n_acc + lay.n_pairs)),
-        ev=np.zeros((max(16, n_steps // 4) if lay.n_pairs else 1, 6)),
+        cyc=np.zeros((n_cyc, 3 + lay.n_acc + lay.n_pairs)),
+        ev=np.zeros((n_ev, 6)),
     )
     opts = LoopOptions(
         dt=dt,
@@ -63,15 +71,19 @@ def simulate_rk4(
     status, nr, nc, ne, t_end, x_end = integrate(
         np.asarray(x0, dtype=np.float64), 0.0, system.kernel_model(), opts, out, st
     )
+    nr, ne = int(nr), int(ne) if lay.n_pairs else 0
     return Solution(
         system=system,
         options=SolverOptions.from_parts(step, cycle),
-        t=out.rec_t[:nr].copy(),
-        x=out.rec[:nr].copy(),
+        t=limits.ring_order(out.rec_t, nr),
+        x=limits.ring_order(out.rec, nr),
         cycles=out.cyc[:nc].copy(),
-        events=out.ev[: min(ne, out.ev.shape[0])].copy(),
+        events=limits.ring_order(out.ev, ne),
         status=STATUS_FROM_CODE[int(status)],
         t_end=float(t_end),
         x_end=np.asarray(x_end).copy(),
         period_multiplicity=int(st.cs[CS_PERIOD]),
+        samples_dropped=max(nr - n_rec, 0),
+        cycles_dropped=int(st.cs[CS_DROPPED]),
+        events_dropped=max(ne - n_ev, 0),
     )

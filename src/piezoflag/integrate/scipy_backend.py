@@ -31,6 +31,9 @@ through this file unchanged. With w = (v_p, j_p, g_p, 1):
   saturation and decay tests; extrema of y(1) (non-terminal) give its max/min;
 * blow-up: a terminal event on ``blowup_amplitude`` − max(|q|, |q̇|, |y(1)|).
 
+The samples, the cycle table and the switch log are bounded as the kernel's
+(:mod:`piezoflag.integrate.limits`): the last ones are kept.
+
 After an event stops the integration at t_e, that event function is held at
 the sign it has just after the crossing until t_e + 1e-9 (well below any
 step): a root-finder residual of either sign at the restart point would
@@ -51,6 +54,7 @@ from scipy.integrate import solve_ivp
 
 from piezoflag.circuits import switching
 from piezoflag.circuits.hybrid import GUARD_RETURN, GUARD_TRIGGER, Transition
+from piezoflag.integrate import limits
 from piezoflag.integrate._compiled.cycles import MAX_PERIOD
 from piezoflag.integrate.solution import EVENT_CLOSE_END, EVENT_JUMP, Solution, Status
 from piezoflag.integrate.timestep import default_time_step
@@ -119,6 +123,7 @@ class _Automata:
         self.e_entry = np.zeros(n)
         self.ret_dir: dict[tuple[int, int], float] = {}
         self.events: list[list[float]] = []
+        self.events_dropped = 0
         # the trigger signal is a·w too: g_p ("theta") or (F[0] w)_v ("voltage")
         self.theta = [
             c.switch is not None and c.switch.trigger == "theta" for c in self.circuits
@@ -244,7 +249,7 @@ class _Automata:
         vb, eb = float(x[self.v0 + p]), float(x[self.sw0 + p])
         loss = self._apply(p, tr, x)
         if tr.target == m:  # an ideal jump
-            self.events.append([t, p, vb, float(x[self.v0 + p]), loss, EVENT_JUMP])
+            self._log([t, p, vb, float(x[self.v0 + p]), loss, EVENT_JUMP])
         else:
             self.v_entry[p], self.e_entry[p] = vb, eb
         self._enter(p, x)
@@ -255,8 +260,16 @@ class _Automata:
         if self.mode[p] == 0:  # the end of an excursion
             de = float(x[self.sw0 + p]) - self.e_entry[p]
             v = float(x[self.v0 + p])
-            self.events.append([t, p, self.v_entry[p], v, de, EVENT_CLOSE_END])
+            self._log([t, p, self.v_entry[p], v, de, EVENT_CLOSE_END])
         self._enter(p, x)
+
+    def _log(self, row: list[float]) -> None:
+        """Append to the switch log; keep the last ``limits.EVENT_ROWS``."""
+        self.events.append(row)
+        if len(self.events) > limits.EVENT_ROWS + limits.EVENT_ROWS // 8:
+            drop = len(self.events) - limits.EVENT_ROWS
+            del self.events[:drop]
+            self.events_dropped += drop
 
     def _apply(self, p: int, tr: Transition, x: FloatArray) -> float:
         """Reset, jump energies and target mode of ``tr``; returns the loss."""
@@ -301,6 +314,7 @@ class _Cycles:
         self.ymax, self.ymin = -1e300, 1e300
         self.conv_m = [0] * (MAX_PERIOD + 1)
         self.period_m, self.stationary, self.a_first = 0, False, -1.0
+        self.dropped = 0
 
     def note_y(self, val: float) -> None:
         self.ymax, self.ymin = max(self.ymax, val), min(self.ymin, val)
@@ -320,6 +334,10 @@ class _Cycles:
         row[3 : 3 + self.n_acc] = xc[self.base :]
         row[3 + self.n_acc :] = n_switch
         self.rows.append(row)
+        if len(self.rows) > limits.CYCLE_ROWS:  # as the kernel: keep the last half
+            drop = len(self.rows) - limits.CYCLE_ROWS // 2
+            del self.rows[:drop]
+            self.dropped += drop
         self.ymax, self.ymin = -1e300, 1e300
         nc = len(self.rows) - 1
         if nc < 2:
@@ -358,11 +376,33 @@ class _Run:
         self.cycles = _Cycles(opts, system)
         assert opts.dt is not None  # resolved by simulate_scipy
         self.dt = float(opts.dt)
-        stride_dt = self.dt * opts.record_stride
-        self.grid = stride_dt * np.arange(math.floor(opts.t_max / stride_dt + 1e-9) + 1)
+        self.stride_dt = self.dt * opts.record_stride
+        self.n_grid = math.floor(opts.t_max / self.stride_dt + 1e-9) + 1
         self.t, self.x = 0.0, np.asarray(x0, float).copy()
         self.rec_t: list[FloatArray] = [np.array([0.0])]
         self.rec_x: list[FloatArray] = [self.x[None, :].copy()]
+        # bounded records (piezoflag.integrate.limits): the last samples
+        self.cap = limits.sample_capacity(system.n_state)
+        self.n_rec, self.samples_dropped = 1, 0
+
+    def _grid(self, t: float, t_stop: float) -> FloatArray:
+        """The output grid points in (t, t_stop] (k·stride_dt, as one array
+        over [0, t_max] would give them, without holding that array)."""
+        lo = max(math.floor(t / self.stride_dt) - 1, 0)
+        hi = min(math.ceil(t_stop / self.stride_dt) + 2, self.n_grid)
+        grid = self.stride_dt * np.arange(lo, max(hi, lo))
+        return grid[(grid > t + 1e-12) & (grid <= t_stop + 1e-12)]
+
+    def _record(self, t: FloatArray, x: FloatArray) -> None:
+        """Append samples; keep the last ``cap`` of them."""
+        self.rec_t.append(t)
+        self.rec_x.append(x)
+        self.n_rec += t.size
+        if self.n_rec > self.cap + max(self.cap // 8, 1):
+            tt, xx = np.concatenate(self.rec_t), np.concatenate(self.rec_x, axis=0)
+            drop = tt.size - self.cap
+            self.rec_t, self.rec_x = [tt[drop:]], [xx[drop:]]
+            self.n_rec, self.samples_dropped = self.cap, self.samples_dropped + drop
 
     def rhs(self, t: float, x: FloatArray) -> FloatArray:
         try:
@@ -391,17 +431,24 @@ class _Run:
             except _Singular:
                 stop = Status.SINGULAR
         n_cols = 3 + self.cycles.n_acc + self.cycles.npair
+        t, x = np.concatenate(self.rec_t), np.concatenate(self.rec_x, axis=0)
+        drop = max(t.size - self.cap, 0)
+        ev = self.auto.events
+        ev_drop = max(len(ev) - limits.EVENT_ROWS, 0)
         return Solution(
             system=self.system,
             options=opts,
-            t=np.concatenate(self.rec_t),
-            x=np.concatenate(self.rec_x, axis=0),
+            t=t[drop:],
+            x=x[drop:],
             cycles=np.array(self.cycles.rows).reshape(-1, n_cols),
-            events=np.array(self.auto.events, dtype=float).reshape(-1, 6),
+            events=np.array(ev[ev_drop:], dtype=float).reshape(-1, 6),
             status=Status.T_MAX if stop is None else stop,
             t_end=float(self.t),
             x_end=self.x,
             period_multiplicity=int(self.cycles.period_m),
+            samples_dropped=self.samples_dropped + drop,
+            cycles_dropped=self.cycles.dropped,
+            events_dropped=self.auto.events_dropped + ev_drop,
         )
 
     def _specs(self) -> list[Spec]:
@@ -421,8 +468,7 @@ class _Run:
         t_stop = min(opts.t_max, self.auto.next_scheduled(t))
         if t < opts.t_min:
             t_stop = min(t_stop, opts.t_min)
-        sel = (self.grid > t + 1e-12) & (self.grid <= t_stop + 1e-12)
-        t_eval = np.clip(self.grid[sel], t, t_stop)
+        t_eval = np.clip(self._grid(t, t_stop), t, t_stop)
         # the segment end is always evaluated; dropped below unless on the grid
         end_on_grid = t_eval.size > 0 and t_eval[-1] == t_stop
         if not end_on_grid:
@@ -435,8 +481,7 @@ class _Run:
         res_y = np.asarray(res.y, dtype=float).reshape(self.system.n_state, -1)
         keep = res_t.size - (1 if res.status == 0 and not end_on_grid else 0)
         if keep > 0:
-            self.rec_t.append(res_t[:keep])
-            self.rec_x.append(res_y[:, :keep].T)
+            self._record(res_t[:keep], res_y[:, :keep].T)
         if res.status == -1:
             # step size collapsed: blow-up if the state was growing out of range
             last = res_y[:, -1] if res_y.shape[1] else self.x

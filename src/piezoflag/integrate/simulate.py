@@ -5,6 +5,12 @@ side), the switching events and the result are kept separate, after diffrax:
 the result object carries a :class:`Status` whose values are actionable
 messages, and ``raise_on_failure=True`` turns failures into
 :class:`~piezoflag.errors.IntegrationError`.
+
+Every run's step is compared with the RK4 stability limit of the fastest
+time scale of the system (:func:`~piezoflag.integrate.timestep.stability_limit`):
+a compiled-RK4 run whose step is above it is reported as
+``Status.NUMERICAL_INSTABILITY``, never as physics. The number of steps is
+capped (:mod:`piezoflag.integrate.limits`) and every record is bounded.
 """
 
 from __future__ import annotations
@@ -15,9 +21,14 @@ import numpy as np
 from numpy.typing import NDArray
 
 from piezoflag.errors import IntegrationError
+from piezoflag.integrate.limits import check_steps, resolve_max_steps
 from piezoflag.integrate.registry import BACKENDS
-from piezoflag.integrate.solution import Solution, Status
-from piezoflag.integrate.timestep import default_time_step
+from piezoflag.integrate.solution import Solution, Status, StepLimit
+from piezoflag.integrate.timestep import (
+    LOWERED_FRACTION,
+    default_time_step,
+    stability_limit,
+)
 from piezoflag.model.system import FlagSystem
 from piezoflag.params.options import SolverOptions
 
@@ -42,6 +53,7 @@ def simulate(
     x0: FloatArray | None = None,
     *,
     raise_on_failure: bool = False,
+    max_steps: int | None = None,
 ) -> Solution:
     """Integrate the coupled flag–circuit system until its cycle saturates.
 
@@ -57,10 +69,21 @@ def simulate(
         cycle (continuation).
     raise_on_failure
         Raise :class:`IntegrationError` unless the run saturated or decayed.
+    max_steps
+        Cap on the grid steps ceil(t_max/dt) (default ``options.max_steps``
+        where SolverOptions has it, else
+        :data:`~piezoflag.integrate.limits.DEFAULT_MAX_STEPS`).
 
     Returns
     -------
     Solution
+        With ``status`` NUMERICAL_INSTABILITY if the compiled RK4 step was
+        above the stability limit (``step_limit`` gives the numbers).
+
+    Raises
+    ------
+    ValueError
+        On a bad ``x0``, or if t_max/dt exceeds ``max_steps``.
 
     Examples
     --------
@@ -87,7 +110,30 @@ def simulate(
         # energy integrals restart from zero; a closed switch cannot be resumed
         x0 = system.layout.restart(x0)
     step, cycle = opts.step, opts.cycle
-    if step.dt is None:
-        step = dataclasses.replace(step, dt=default_time_step(system))
-    backend = BACKENDS[step.backend]
-    return _raise_or_return(backend(system, step, cycle, x0), raise_on_failure)
+    fastest = stability_limit(system)
+    auto_dt = default_time_step(system, fastest)
+    auto = step.dt is None
+    if auto:
+        step = dataclasses.replace(step, dt=auto_dt)
+    assert step.dt is not None
+    why = ""
+    if auto:
+        lowered = auto_dt == LOWERED_FRACTION * fastest.limit
+        why = f"{LOWERED_FRACTION} x the RK4 limit of {fastest.describe()}"
+        why = why if lowered else "the accuracy rule of docs/model.md (6.3)"
+    check_steps(cycle.t_max, step.dt, resolve_max_steps(opts, max_steps), why)
+    limit = StepLimit(
+        dt=float(step.dt),
+        limit=fastest.limit,
+        scale=fastest.describe(),
+        auto_dt=auto_dt,
+    )
+    sol = BACKENDS[step.backend](system, step, cycle, x0)
+    sol = dataclasses.replace(sol, step_limit=limit)
+    if step.backend == "numba" and limit.exceeded:
+        # an explicit step beyond the limit: whatever the loop returned
+        # (blow-up, or a spurious cycle), the run says nothing about physics
+        sol = dataclasses.replace(
+            sol, status=Status.NUMERICAL_INSTABILITY, loop_status=sol.status
+        )
+    return _raise_or_return(sol, raise_on_failure)

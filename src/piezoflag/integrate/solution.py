@@ -6,6 +6,7 @@ After diffrax's ``RESULTS``: the status values are actionable messages.
 from __future__ import annotations
 
 import enum
+import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
@@ -17,7 +18,14 @@ from piezoflag.params.options import SolverOptions
 if TYPE_CHECKING:
     from piezoflag.model.system import FlagSystem
 
-__all__ = ["EVENT_CLOSE_END", "EVENT_JUMP", "STATUS_FROM_CODE", "Solution", "Status"]
+__all__ = [
+    "EVENT_CLOSE_END",
+    "EVENT_JUMP",
+    "STATUS_FROM_CODE",
+    "Solution",
+    "Status",
+    "StepLimit",
+]
 
 FloatArray = NDArray[np.float64]
 
@@ -43,9 +51,17 @@ class Status(enum.Enum):
         "no periodic cycle (quasi-periodic or chaotic), but the cycle statistics are "
         "stationary; metrics are averages over the last 2 x stationary_window cycles"
     )
+    NUMERICAL_INSTABILITY = (
+        "numerical instability, not physics: the time step exceeded the stability "
+        "limit of RK4 for the fastest time scale of the system (a circuit time "
+        "constant or the highest structural mode); rerun with dt=None (the "
+        "automatic step respects every time scale) or a smaller dt"
+    )
 
 
-#: Integer codes returned by the compiled time loop.
+#: Integer codes returned by the compiled time loop (NUMERICAL_INSTABILITY has
+#: none: :func:`~piezoflag.integrate.simulate` gives it to a run whose step
+#: exceeds the stability limit, whatever the loop returned).
 STATUS_TMAX = 0  # reached t_max without saturating
 STATUS_SATURATED = 1
 STATUS_BLEW_UP = 2
@@ -65,6 +81,40 @@ STATUS_FROM_CODE = {
 EVENT_JUMP, EVENT_CLOSE_END = 0, 2
 
 
+@dataclass(frozen=True, slots=True)
+class StepLimit:
+    """The RK4 step of a run against the stability limit of its fastest time
+    scale (:func:`piezoflag.integrate.timestep.stability_limit`).
+
+    Attributes
+    ----------
+    dt : float
+        The step used.
+    limit : float
+        The longest stable step for the fastest time scale.
+    scale : str
+        That time scale and its eigenvalue, in words.
+    auto_dt : float
+        The automatic step (``dt=None``) of the same system.
+    """
+
+    dt: float
+    limit: float
+    scale: str
+    auto_dt: float
+
+    @property
+    def exceeded(self) -> bool:
+        """Whether ``dt`` is above the limit."""
+        return self.dt > self.limit
+
+    def advice(self) -> str:
+        """A safe bound ≤ the limit, to 3 significant digits (rounded down)."""
+        e = math.floor(math.log10(self.limit)) - 2
+        digits = math.floor(self.limit / 10.0**e * (1.0 + 1e-12))  # not 500.9999
+        return f"{digits * 10.0**e:.3g}"
+
+
 @dataclass(frozen=True, eq=False)
 class Solution:
     """Raw result of a simulation.
@@ -76,16 +126,20 @@ class Solution:
     options : SolverOptions
         Options used.
     t : ndarray, shape (n_samples,)
-        Sample times (uniform grid, every ``record_stride`` steps).
+        Sample times (uniform grid, every ``record_stride`` steps): the last
+        ones, at most :func:`~piezoflag.integrate.limits.sample_capacity`
+        (``samples_dropped`` older ones were not kept).
     x : ndarray, shape (n_samples, n_state)
         Full states at the sample times.
     cycles : ndarray, shape (n_cycles, 3 + n_acc + P)
         One row per up-crossing of y(1, t): time, max and min of y(1) over the
         cycle ending there, energy integrals (fluid, drag, harvested per pair,
-        switch per pair) at that instant, cumulative switch counts per pair.
+        switch per pair) at that instant, cumulative switch counts per pair;
+        the last rows (``cycles_dropped`` older ones were not kept).
     events : ndarray, shape (n_events, 6)
         Switch log: time, pair, v before, v after, energy lost, kind
-        (0 ideal jump, 2 end of a resolved closure).
+        (0 ideal jump, 2 end of a resolved closure); the last events
+        (``events_dropped`` older ones were not kept).
     status : Status
         Outcome.
     period_multiplicity : int
@@ -94,6 +148,13 @@ class Solution:
         Final time.
     x_end : ndarray, shape (n_state,)
         Final state (use it to continue a run, e.g. in a sweep).
+    step_limit : StepLimit or None
+        The step against the RK4 stability limit (``None`` if not computed).
+    loop_status : Status or None
+        What the integrator itself returned, when ``status`` is
+        NUMERICAL_INSTABILITY (e.g. BLEW_UP).
+    samples_dropped, cycles_dropped, events_dropped : int
+        Records not kept by the bounded buffers (:mod:`.limits`).
     """
 
     system: FlagSystem
@@ -106,11 +167,30 @@ class Solution:
     t_end: float
     x_end: FloatArray
     period_multiplicity: int = 0
+    step_limit: StepLimit | None = None
+    loop_status: Status | None = None
+    samples_dropped: int = 0
+    cycles_dropped: int = 0
+    events_dropped: int = 0
 
     @property
     def message(self) -> str:
-        """Human-readable outcome."""
-        return self.status.value
+        """Human-readable outcome (with the numbers of a numerical instability)."""
+        lim = self.step_limit
+        if self.status is not Status.NUMERICAL_INSTABILITY or lim is None:
+            return self.status.value
+        ended = (
+            f"; the run ended {self.loop_status.name} at t = {self.t_end:.4g}"
+            if self.loop_status is not None
+            else ""
+        )
+        return (
+            f"numerical instability, not physics: the time step dt = {lim.dt:.4g} "
+            f"exceeds the RK4 stability limit {lim.limit:.4g} of the fastest time "
+            f"scale of the system ({lim.scale}); rerun with dt=None (the "
+            f"automatic step, here {lim.auto_dt:.4g}) or dt <= {lim.advice()}"
+            f"{ended}"
+        )
 
     @property
     def q(self) -> FloatArray:

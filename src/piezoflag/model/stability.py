@@ -31,11 +31,13 @@ from piezoflag.params.flag import FlagParams
 
 __all__ = [
     "LinearMode",
+    "NoThresholdError",
     "StabilityThreshold",
     "critical_velocity",
     "eigenvalues",
     "leading_mode",
     "linear_matrix",
+    "linear_system",
 ]
 
 
@@ -54,6 +56,35 @@ def linear_matrix(
     >>> A = linear_matrix(FlagParams(u_star=10, m_star=1, h_star=0.5, n_modes=4))
     >>> A.shape
     (8, 8)
+    """
+    return linear_system(flag, pairs, basis)[0]
+
+
+def linear_system(
+    flag: FlagParams,
+    pairs: Sequence[ElectrodePair] = (),
+    basis: GalerkinBasis | None = None,
+) -> tuple[NDArray[np.float64], tuple[str, ...]]:
+    """:func:`linear_matrix` and what each of its states belongs to.
+
+    Returns
+    -------
+    A : ndarray, shape (n, n)
+        The first-order matrix of :func:`linear_matrix`.
+    labels : tuple of str, length n
+        ``"structural mode k"`` for q_k and q̇_k, ``"pair p circuit 'kind',
+        mode 'name'"`` for the states of pair p's circuit in its mode 0 (an
+        open electrode, with no dynamics of its own, has none).
+
+    Examples
+    --------
+    >>> from piezoflag.circuits.standard import StandardCircuit
+    >>> pair = ElectrodePair(circuit=StandardCircuit(alpha=0.1, beta=1.0))
+    >>> A, labels = linear_system(
+    ...     FlagParams(u_star=10, m_star=1, h_star=0.5, n_modes=2), (pair,))
+    >>> labels
+    ('structural mode 1', 'structural mode 2', 'structural mode 1', \
+'structural mode 2', "pair 0 circuit 'standard', mode 'load'")
     """
     pairs = tuple(pairs)
     b = (
@@ -89,6 +120,7 @@ def linear_matrix(
     A[:n, n : 2 * n] = np.eye(n)
     A[n : 2 * n, :n] = -K / m
     A[n : 2 * n, n : 2 * n] = -Cd / m
+    labels = [f"structural mode {k + 1}" for k in range(n)] * 2
     row = 2 * n
     for p, (c, f, act) in enumerate(zip(circuits, flows, active, strict=True)):
         if static[p]:
@@ -101,8 +133,9 @@ def linear_matrix(
             A[r, n : 2 * n] = f[kr, 2] * chi[p]
             for col, kc in zip(idx, act, strict=True):
                 A[r, col] = f[kr, kc]
+        labels += [f"pair {p} circuit '{c.kind}', mode '{c.modes[0]}'"] * len(act)
         row += len(act)
-    return A
+    return A, tuple(labels)
 
 
 def eigenvalues(
@@ -155,6 +188,24 @@ def leading_mode(
     return LinearMode(growth_rate=float(ev[k].real), omega=float(abs(ev[k].imag)))
 
 
+class NoThresholdError(PiezoflagError):
+    """:func:`critical_velocity` found no threshold in its scan of U*.
+
+    Attributes
+    ----------
+    reason : str
+        ``"no_fluid"`` (M* = 0: no fluid load, stable at every U*),
+        ``"below_u_min"`` (already unstable at ``u_min``) or ``"above_u_max"``
+        (stable over the whole scan).
+    u_min, u_max : float
+        The scanned range.
+    """
+
+    def __init__(self, message: str, *, reason: str, u_min: float, u_max: float):
+        super().__init__(message)
+        self.reason, self.u_min, self.u_max = reason, u_min, u_max
+
+
 @dataclass(frozen=True, kw_only=True, slots=True)
 class StabilityThreshold:
     """Critical reduced velocity U*_c and the frequency ω_c = |Im σ| there."""
@@ -189,8 +240,9 @@ def critical_velocity(
 
     Raises
     ------
-    PiezoflagError
-        If the flag is stable over the whole scan.
+    NoThresholdError
+        (a :class:`PiezoflagError`) If the flag is stable over the whole scan,
+        already unstable at ``u_min``, or has no fluid load (M* = 0).
 
     Examples
     --------
@@ -212,6 +264,14 @@ def critical_velocity(
     check_range("u_min", u_min, low=0.0, low_open=True)
     check_range("u_max", u_max, low=u_min, low_open=True)
     pairs = tuple(pairs)
+    if flag.m_star == 0.0:
+        raise NoThresholdError(
+            "no flutter threshold: with m_star = 0 there is no fluid load, so the "
+            "flag is stable at every U*; give m_star > 0.",
+            reason="no_fluid",
+            u_min=u_min,
+            u_max=u_max,
+        )
     basis = build_basis(flag.n_modes, pairs, flag.quad_nodes)
 
     def rate(u: float) -> float:
@@ -222,8 +282,12 @@ def critical_velocity(
     u_prev = u_min
     r_prev = rate(u_prev)
     if r_prev > 0:
-        raise PiezoflagError(
-            f"the flag is already unstable at u_min={u_min}; lower u_min."
+        raise NoThresholdError(
+            f"the flag is already unstable at u_min={u_min:g} (U*_c < {u_min:g}); "
+            "lower u_min.",
+            reason="below_u_min",
+            u_min=u_min,
+            u_max=u_max,
         )
     n = int(np.ceil((u_max - u_min) / step))
     for k in range(1, n + 1):
@@ -236,6 +300,10 @@ def critical_velocity(
                 u_star_c=float(uc), omega_c=m.omega, scan_step=step
             )
         u_prev, r_prev = u, r
-    raise PiezoflagError(
-        f"no flutter threshold found for U* in [{u_min}, {u_max}]; raise u_max."
+    raise NoThresholdError(
+        f"no flutter threshold for U* in [{u_min:g}, {u_max:g}]: the flag is "
+        "linearly stable over the whole scan; raise u_max.",
+        reason="above_u_max",
+        u_min=u_min,
+        u_max=u_max,
     )

@@ -222,15 +222,6 @@ def test_decayed_branch(system: FlagSystem) -> None:
     assert lc.message == Status.DECAYED.value
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="analyse() takes the decayed branch (A = P_e = eta = 0, fluttering "
-    "False) only when fewer than 3 up-crossings were recorded (K < 1); a DECAYED "
-    "run with more cycles (the usual case: 18 cycles at U* = 8, N = 4) reports "
-    "the decaying transient's A, P_e, eta and fluttering=True, against "
-    "docs/model.md §6.5 ('A = P_e = eta = 0') and LimitCycle's docstring "
-    "('fluttering: False if the perturbation decayed')",
-)
 def test_decayed_with_many_cycles_reports_zero(system: FlagSystem) -> None:
     lc = analyse(_solution(system, status=Status.DECAYED, m=0))
     assert (lc.amplitude, lc.power, lc.efficiency) == (0.0, 0.0, 0.0)

@@ -110,9 +110,11 @@ def test_message_is_the_status_value(paper_flag_tiny, status: Status) -> None:
 
 
 def test_status_codes() -> None:
-    """Each compiled-loop code maps to one Status; every Status has a code."""
+    """Each compiled-loop code maps to one Status; every Status but
+    NUMERICAL_INSTABILITY (given by simulate(), issue #15) has a code."""
     assert sorted(STATUS_FROM_CODE) == list(range(6))
-    assert set(STATUS_FROM_CODE.values()) == set(Status)
+    numerical = {Status.NUMERICAL_INSTABILITY}
+    assert set(STATUS_FROM_CODE.values()) == set(Status) - numerical
     assert STATUS_FROM_CODE[so.STATUS_TMAX] is Status.T_MAX
     assert STATUS_FROM_CODE[so.STATUS_SATURATED] is Status.SATURATED
     assert STATUS_FROM_CODE[so.STATUS_BLEW_UP] is Status.BLEW_UP

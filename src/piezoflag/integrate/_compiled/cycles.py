@@ -7,7 +7,8 @@ saturated when cycle k repeats cycle k − m in A and P_e for
 ``sat_cycles``·m cycles (m = 1 … MAX_PERIOD: period-m cycles occur at strong
 SSHI coupling); it is statistically stationary when the mean A and P_e over
 two successive windows agree; it has decayed when A fell below 1e-4 of the
-first cycle's (docs/model.md §6.5).
+first cycle's (docs/model.md §6.5). A full table drops its older half, so
+its size is bounded whatever t_max (:mod:`piezoflag.integrate.limits`).
 """
 
 from __future__ import annotations
@@ -23,6 +24,7 @@ from piezoflag.model.layout import L_BASE
 __all__ = [
     "CS_AFIRST",
     "CS_DECAYED",
+    "CS_DROPPED",
     "CS_PERIOD",
     "CS_STATIONARY",
     "CYC_T",
@@ -40,14 +42,16 @@ MAX_PERIOD = 4
 CYC_T, CYC_YMAX, CYC_YMIN = 0, 1, 2
 
 # Cycle-detection state: first amplitude, period found, stationary, decayed,
-# running max and min of y(1) over the current cycle, then the per-m counters.
+# running max and min of y(1) over the current cycle, then the per-m counters,
+# then the number of rows dropped from a full cycle table.
 CS_AFIRST, CS_PERIOD, CS_STATIONARY, CS_DECAYED, CS_YMAX, CS_YMIN = range(6)
 CS_CONV = 6
+CS_DROPPED = CS_CONV + MAX_PERIOD + 1
 
 
 def new_cycle_state() -> np.ndarray:
     """The initial cycle-detection state."""
-    cs = np.zeros(CS_CONV + MAX_PERIOD + 1)
+    cs = np.zeros(CS_DROPPED + 1)
     cs[CS_AFIRST] = -1.0
     cs[CS_YMAX] = -1e300
     cs[CS_YMIN] = 1e300
@@ -127,6 +131,20 @@ def _tests(
 
 
 @jit
+def _compact(cyc: Any, n_cyc: int, cs: Any) -> int:  # pragma: no cover - compiled
+    """Drop the older rows of a full cycle table, keep the last half; returns
+    the new number of rows (the tests look back at most 2W + 1 ≤ 20001 rows,
+    fewer than the half of a table of ``limits.CYCLE_ROWS``)."""
+    keep = cyc.shape[0] // 2
+    shift = n_cyc - keep
+    for i in range(keep):
+        for c in range(cyc.shape[1]):
+            cyc[i, c] = cyc[shift + i, c]
+    cs[CS_DROPPED] += shift
+    return keep
+
+
+@jit
 def cycle_step(
     t: float,
     h: float,
@@ -172,20 +190,21 @@ def cycle_step(
     cs[CS_YMIN] = min(cs[CS_YMIN], y1)
     if y0 < 0.0 and y1 >= 0.0:
         tu = hermite_root(h, y0, yd0, y1, yd1) if y1 > 0.0 else h
-        if n_cyc < cyc.shape[0]:
-            cyc[n_cyc, CYC_T] = t + tu
-            cyc[n_cyc, CYC_YMAX] = cs[CS_YMAX]
-            cyc[n_cyc, CYC_YMIN] = cs[CS_YMIN]
-            for a in range(n_acc):
-                val, _dd = hermite(
-                    h, x[base + a], k1[base + a], xn[base + a], k1n[base + a], tu
-                )
-                cyc[n_cyc, 3 + a] = val
-            for p in range(npair):
-                cyc[n_cyc, 3 + n_acc + p] = nsw[p]
-            if n_cyc >= 2:
-                _tests(cyc, n_cyc, npair, cs, opts)
-            n_cyc += 1
+        if n_cyc >= cyc.shape[0]:
+            n_cyc = _compact(cyc, n_cyc, cs)
+        cyc[n_cyc, CYC_T] = t + tu
+        cyc[n_cyc, CYC_YMAX] = cs[CS_YMAX]
+        cyc[n_cyc, CYC_YMIN] = cs[CS_YMIN]
+        for a in range(n_acc):
+            val, _dd = hermite(
+                h, x[base + a], k1[base + a], xn[base + a], k1n[base + a], tu
+            )
+            cyc[n_cyc, 3 + a] = val
+        for p in range(npair):
+            cyc[n_cyc, 3 + n_acc + p] = nsw[p]
+        if n_cyc >= 2:
+            _tests(cyc, n_cyc, npair, cs, opts)
+        n_cyc += 1
         cs[CS_YMAX] = -1e300
         cs[CS_YMIN] = 1e300
     return n_cyc

@@ -190,7 +190,8 @@ def _take(
     ev: Any,
     n_ev: int,
 ) -> int:  # pragma: no cover - compiled
-    """Apply transition ``k`` of pair ``p`` to ``xn`` at time ``t``; log it."""
+    """Apply transition ``k`` of pair ``p`` to ``xn`` at time ``t``; log it
+    (event n_ev at row n_ev mod len(ev))."""
     row = model.circuits[p]
     lay = model.layout
     o = C_TRANS + k * T_LEN
@@ -209,20 +210,19 @@ def _take(
     if tgt != src:
         pr[p, PR_SIGN] = 0.0
     if tgt == 0:
-        row_ev = n_ev < ev.shape[0]
-        if row_ev:
-            ev[n_ev, 0] = t
-            ev[n_ev, 1] = p
-            if src == 0:
-                ev[n_ev, 2] = vb
-                ev[n_ev, 3] = xn[iv]
-                ev[n_ev, 4] = loss
-                ev[n_ev, 5] = EV_JUMP
-            else:
-                ev[n_ev, 2] = pr[p, PR_VENTER]
-                ev[n_ev, 3] = xn[iv]
-                ev[n_ev, 4] = xn[isw] - pr[p, PR_EENTER]
-                ev[n_ev, 5] = EV_CLOSE_END
+        r = n_ev % ev.shape[0]  # a ring: the last events are kept
+        ev[r, 0] = t
+        ev[r, 1] = p
+        if src == 0:
+            ev[r, 2] = vb
+            ev[r, 3] = xn[iv]
+            ev[r, 4] = loss
+            ev[r, 5] = EV_JUMP
+        else:
+            ev[r, 2] = pr[p, PR_VENTER]
+            ev[r, 3] = xn[iv]
+            ev[r, 4] = xn[isw] - pr[p, PR_EENTER]
+            ev[r, 5] = EV_CLOSE_END
         n_ev += 1
     elif src == 0:
         pr[p, PR_VENTER] = xn[iv]

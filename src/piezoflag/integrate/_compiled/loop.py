@@ -45,9 +45,11 @@ LoopOptions = namedtuple(
     "dt t_max t_min stride sat_tol sat_cycles blowup stat_tol stat_window",
 )
 
-#: Output buffers: samples ``rec`` (state) and ``rec_t`` (time) every
-#: ``stride`` grid steps, the cycle table ``cyc`` and the switch log ``ev``
-#: (time, pair, v before, v after, energy lost, kind).
+#: Output buffers, each bounded whatever t_max/dt: the rings of samples
+#: ``rec`` (state) and ``rec_t`` (time) every ``stride`` grid steps (sample k
+#: at row k mod len), the cycle table ``cyc`` (its older half dropped when
+#: full) and the ring of the switch log ``ev`` (time, pair, v before, v after,
+#: energy lost, kind).
 Records = namedtuple("Records", "rec rec_t cyc ev")
 
 #: Per-run state of the circuits: each pair's mode, runtime columns
@@ -98,8 +100,11 @@ def integrate(
     Returns
     -------
     tuple
-        (status, n_rec, n_cyc, n_ev, t_end, x_end); the period multiplicity
-        of a saturated cycle is ``st.cs[CS_PERIOD]``.
+        (status, n_rec, n_cyc, n_ev, t_end, x_end): n_rec and n_ev count every
+        sample and event written to their rings, n_cyc the rows of the cycle
+        table; the period multiplicity of a saturated cycle is
+        ``st.cs[CS_PERIOD]``, the cycles dropped from the table
+        ``st.cs[CS_DROPPED]``.
     """
     n = x0.size
     npair = model.circuits.shape[0]
@@ -174,9 +179,10 @@ def integrate(
             # the last step is shortened so that the run ends exactly at t_max
             on_grid = abs(t - (t0 + n_steps * dt)) <= 1e-9 * dt
             grid_next = min(t0 + (n_steps + 1) * dt, opts.t_max)
-            if on_grid and n_steps % opts.stride == 0 and n_rec < out.rec.shape[0]:
-                out.rec[n_rec, :] = x
-                out.rec_t[n_rec] = t
+            if on_grid and n_steps % opts.stride == 0:
+                r = n_rec % out.rec.shape[0]  # a ring: the last samples are kept
+                out.rec[r, :] = x
+                out.rec_t[r] = t
                 n_rec += 1
         if st.cs[CS_DECAYED] > 0.5:
             status = STATUS_DECAYED
