@@ -8,12 +8,20 @@ Groups ([SSHI16] §2.1, docs/model.md §1.2):
 Scales back to SI (docs/model.md §1.1–2.3): time L/U∞, frequency U∞/L, power
 μU∞³, voltage U∞ √(μ L/C), resistance R = β L/(U∞ C), inductance
 L_e = (L/(U∞ Γ))²/C.
+
+A :class:`Device` validates its SI inputs *and* the groups they give: the
+groups must pass the same checks as :class:`~piezoflag.params.flag.FlagParams`
+and the circuits' parameter classes (U* in (0, 200], M* in [0, 100], H* in
+(0, 2], α in [0, 10], β in (0, 1e6], Γ in [1, 1e5] with an inductance, Q_i in
+(0, 1e4]), so ``piezoflag convert`` and ``piezoflag run --device`` accept and
+refuse the same devices.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import MISSING, dataclass, fields
+from pathlib import Path
 from typing import Any
 
 from piezoflag.circuits.electrode import ElectrodePair
@@ -23,7 +31,31 @@ from piezoflag.circuits.standard import StandardCircuit
 from piezoflag.errors import check_range
 from piezoflag.params.flag import FlagParams
 
-__all__ = ["TABLE2", "Device"]
+__all__ = ["TABLE2", "Device", "load_device"]
+
+#: The range of Γ of :class:`SSHIRLCCircuit`.
+GAMMA_RANGE = (1.0, 1e5)
+
+#: Each group: its formula and the SI inputs it is made of (for messages).
+_GROUPS: dict[str, tuple[str, tuple[str, ...]]] = {
+    "u_star": ("U* = L U∞ sqrt(mu/B)", ("length", "u_inf", "mu", "bending_rigidity")),
+    "m_star": ("M* = rho_fluid H L/mu", ("rho_fluid", "width", "length", "mu")),
+    "h_star": ("H* = H/L", ("width", "length")),
+    "alpha": (
+        "alpha = chi sqrt(L/(B C))",
+        ("chi", "length", "bending_rigidity", "capacitance"),
+    ),
+    "beta": (
+        "beta = U∞ C/(L G)",
+        ("u_inf", "capacitance", "length", "conductance", "resistance"),
+    ),
+    "gamma": (
+        "Gamma = L/(U∞ sqrt(L_e C))",
+        ("length", "u_inf", "inductance", "capacitance"),
+    ),
+    "q_i": ("Q_i", ("q_i",)),
+    "c_d": ("C_d", ("c_d",)),
+}
 
 
 @dataclass(frozen=True, kw_only=True, slots=True)
@@ -104,14 +136,48 @@ class Device:
                 "give exactly one of conductance [S] or resistance [Ω] (got "
                 f"conductance={self.conductance!r}, resistance={self.resistance!r})."
             )
-        if self.conductance is not None:
-            check_range("conductance", self.conductance, low=0.0, low_open=True)
-        if self.resistance is not None:
-            check_range("resistance", self.resistance, low=0.0, low_open=True)
-        if self.inductance is not None:
-            check_range("inductance", self.inductance, low=0.0, low_open=True)
-        if self.q_i is not None:
-            check_range("q_i", self.q_i, low=0.0, low_open=True)
+        for name in ("conductance", "resistance", "inductance", "q_i"):
+            if getattr(self, name) is not None:
+                check_range(name, getattr(self, name), low=0.0, low_open=True)
+        # plain Python floats (np.float32/np.int64 in, float out): JSON-safe
+        for f in fields(self):
+            v = getattr(self, f.name)
+            if v is not None:
+                object.__setattr__(self, f.name, float(v))
+        self._check_groups()
+
+    def _check_groups(self) -> None:
+        """The groups must pass FlagParams' and the circuits' own checks."""
+        try:
+            self.flag_params()
+            StandardCircuit(alpha=self.alpha, beta=self.beta)
+            if self.q_i is not None:
+                SSHICircuit(alpha=self.alpha, beta=self.beta, q_i=self.q_i)
+            if self.inductance is not None:
+                SSHIRLCCircuit(
+                    alpha=self.alpha,
+                    beta=self.beta,
+                    q_i=self.q_i if self.q_i is not None else 1.9,
+                    gamma=self._gamma_model(),
+                )
+        except (ValueError, TypeError) as exc:
+            msg = str(exc)
+            got = msg.find("(got ")  # keep "... (got name=value)", drop the hint
+            end = msg.find(")", got) if got >= 0 else -1
+            msg = msg[: end + 1] if end >= 0 else msg.rstrip(".")
+            name = msg.split(" ", 1)[0]
+            formula, inputs = _GROUPS.get(name, ("", ()))
+            given = ", ".join(
+                f"{k}={getattr(self, k):g}"
+                for k in inputs
+                if getattr(self, k) is not None
+            )
+            raise ValueError(
+                f"the device's non-dimensional group {msg}"
+                + (f"; {formula} from {given}" if formula else "")
+                + "; check the SI values and their units (see `piezoflag convert "
+                "--help`)."
+            ) from None
 
     # -- groups -------------------------------------------------------------
     @property
@@ -152,6 +218,16 @@ class Device:
             self.u_inf * math.sqrt(self.inductance * self.capacitance)
         )
 
+    def _gamma_model(self) -> float:
+        """Γ for the resolved switch: within rounding (1e-12 relative) of the
+        range [1, 1e5] of :class:`SSHIRLCCircuit` it is taken as that end, so
+        an inductance computed by :meth:`inductance_for` round-trips."""
+        g = self.gamma_lc
+        for end in (GAMMA_RANGE[0], GAMMA_RANGE[1]):
+            if math.isfinite(g) and abs(g - end) <= 1e-12 * end:
+                return end
+        return g
+
     def flag_params(self, *, n_modes: int = 10) -> FlagParams:
         """The non-dimensional flag (SI inputs kept in ``dimensional``)."""
         return FlagParams.from_dimensional(
@@ -180,7 +256,10 @@ class Device:
                         "circuit='sshi-rlc' needs inductance [H] (got None)."
                     )
                 c = SSHIRLCCircuit(
-                    alpha=self.alpha, beta=self.beta, q_i=self.q_i, gamma=self.gamma_lc
+                    alpha=self.alpha,
+                    beta=self.beta,
+                    q_i=self.q_i,
+                    gamma=self._gamma_model(),
                 )
         else:
             raise ValueError(
@@ -258,3 +337,45 @@ TABLE2 = Device(
     inductance=50e-3,
     q_i=1.9,
 )
+
+
+def load_device(path: str | Path) -> Device:
+    """Read a :class:`Device` from the ``[device]`` table of a TOML file.
+
+    The keys may also stand at the top level of the file (no ``[device]``
+    header). Every error names the file, the key, the value and what is
+    expected.
+    """
+    from piezoflag.case.toml import read_toml  # lazy: case.toml imports circuits
+
+    p = Path(path)
+    data = read_toml(p, "device")
+    tab = data.get("device", data)
+    where = f"{p} [device]"
+    if not isinstance(tab, dict):
+        raise ValueError(
+            f"{where}: device must be a table [device] of key = value lines (got "
+            f"device={tab!r} of type {type(tab).__name__})."
+        )
+    allowed = {f.name for f in fields(Device)}
+    unknown = sorted(set(tab) - allowed)
+    if unknown:
+        raise ValueError(
+            f"{where}: unknown key(s) {', '.join(map(repr, unknown))}; valid keys "
+            f"are {', '.join(sorted(allowed))}."
+        )
+    required = [
+        f.name
+        for f in fields(Device)
+        if f.default is MISSING and f.default_factory is MISSING
+    ]
+    missing = [k for k in required if k not in tab]
+    if missing:
+        raise ValueError(
+            f"{where}: missing key(s) {', '.join(missing)} (SI values; a device "
+            f"needs {', '.join(required)} and conductance or resistance)."
+        )
+    try:
+        return Device(**tab)
+    except (ValueError, TypeError) as exc:
+        raise ValueError(f"{where}: {exc}") from None

@@ -4,14 +4,35 @@ from __future__ import annotations
 
 import itertools
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
 
 from piezoflag.circuits.base import CircuitParams
 from piezoflag.circuits.registry import CIRCUIT_KINDS, Circuit
 from piezoflag.circuits.standard import StandardCircuit
 from piezoflag.errors import check_finite, check_range
 
-__all__ = ["ElectrodePair", "alpha_lineic", "alpha_per_patch"]
+__all__ = [
+    "MIN_ELECTRODE_LENGTH",
+    "ElectrodePair",
+    "alpha_lineic",
+    "alpha_per_patch",
+    "check_pairs_disjoint",
+    "pair_overlap",
+]
+
+#: Shortest electrode (part) accepted, in units of L: far below any patch, and
+#: what keeps the coupling α/(U* ℓ) finite (a subnormal ℓ overflows it).
+MIN_ELECTRODE_LENGTH = 1e-9
+
+#: Rounding allowed where two electrodes touch: a common stretch counts as an
+#: overlap when it is longer than this or than half the shorter of the two
+#: parts (pairs that only touch, e.g. [0, 0.5] and [0.5, 1], tile the flag and
+#: are fine; two identical tiny pairs still overlap).
+OVERLAP_TOL = 1e-12
 
 
 @dataclass(frozen=True, kw_only=True, slots=True)
@@ -22,7 +43,8 @@ class ElectrodePair:
     ----------
     s_minus, s_plus
         Span [s⁻, s⁺] of the pair along the flag, 0 ≤ s⁻ < s⁺ ≤ 1 (docs/model.md
-        §1.3). Ignored when ``segments`` is given.
+        §1.3), at least :data:`MIN_ELECTRODE_LENGTH` long. Ignored when
+        ``segments`` is given.
     circuit
         The output circuit of this pair.
     segments
@@ -56,38 +78,17 @@ class ElectrodePair:
         if self.segments is None:
             a = check_range("s_minus", self.s_minus, low=0.0, high=1.0)
             b = check_range("s_plus", self.s_plus, low=0.0, high=1.0)
-            if not b > a:
+            if not b - a >= MIN_ELECTRODE_LENGTH:
                 raise ValueError(
-                    f"electrode must satisfy 0 <= s_minus < s_plus <= 1 (got "
+                    f"electrode must satisfy 0 <= s_minus < s_plus <= 1 with "
+                    f"s_plus - s_minus >= {MIN_ELECTRODE_LENGTH:g} (got "
                     f"s_minus={a}, s_plus={b})."
                 )
             object.__setattr__(self, "s_minus", a)
             object.__setattr__(self, "s_plus", b)
         else:
-            segs = []
-            for k, seg in enumerate(self.segments):
-                if len(seg) != 3:
-                    raise ValueError(
-                        f"segments[{k}] must be (s0, s1, sign) (got {seg!r})."
-                    )
-                s0 = check_range(f"segments[{k}].s0", seg[0], low=0.0, high=1.0)
-                s1 = check_range(f"segments[{k}].s1", seg[1], low=0.0, high=1.0)
-                sg = check_finite(f"segments[{k}].sign", seg[2])
-                if not s1 > s0 or sg not in (1.0, -1.0):
-                    raise ValueError(
-                        f"segments[{k}] must have s0 < s1 and sign ±1 (got {seg!r})."
-                    )
-                segs.append((s0, s1, sg))
-            if not segs:
-                raise ValueError("segments must hold at least one (s0, s1, sign).")
-            segs.sort()
-            for (a0, a1, _), (b0, _, _) in itertools.pairwise(segs):
-                if b0 < a1:
-                    raise ValueError(
-                        f"segments overlap: [{a0}, {a1}] and [{b0}, ...] (got "
-                        f"segments={self.segments!r})."
-                    )
-            object.__setattr__(self, "segments", tuple(segs))
+            segs = _check_segments(self.segments)
+            object.__setattr__(self, "segments", segs)
             object.__setattr__(self, "s_minus", segs[0][0])
             object.__setattr__(self, "s_plus", segs[-1][1])
 
@@ -102,6 +103,115 @@ class ElectrodePair:
     def length(self) -> float:
         """ℓ_p = ∫|P_p| ds, the pair's non-dimensional electrode length."""
         return float(sum(s1 - s0 for s0, s1, _ in self.parts))
+
+
+def _check_segments(segments: Any) -> tuple[tuple[float, float, float], ...]:
+    """Validate ``segments`` (a sequence of ``(s0, s1, sign)``), sorted by s0."""
+    shape = "a list of (s0, s1, sign) triples, e.g. [[0.0, 0.5, 1], [0.5, 1.0, -1]]"
+    if not _is_sequence(segments):
+        raise TypeError(
+            f"segments must be {shape} (got segments={segments!r} of type "
+            f"{type(segments).__name__})."
+        )
+    segs = []
+    for k, seg in enumerate(segments):
+        if not _is_sequence(seg) or len(seg) != 3:
+            raise ValueError(
+                f"segments[{k}] must be (s0, s1, sign) with 0 <= s0 < s1 <= 1 and "
+                f"sign +1 or -1 (got segments[{k}]={seg!r})."
+            )
+        s0 = check_range(f"segments[{k}].s0", seg[0], low=0.0, high=1.0)
+        s1 = check_range(f"segments[{k}].s1", seg[1], low=0.0, high=1.0)
+        sg = check_finite(f"segments[{k}].sign", seg[2])
+        if not s1 - s0 >= MIN_ELECTRODE_LENGTH or sg not in (1.0, -1.0):
+            raise ValueError(
+                f"segments[{k}] must have s0 < s1 (s1 - s0 >= "
+                f"{MIN_ELECTRODE_LENGTH:g}) and sign +1 or -1 (got "
+                f"segments[{k}]={seg!r})."
+            )
+        segs.append((s0, s1, sg))
+    if not segs:
+        raise ValueError(
+            f"segments must hold at least one (s0, s1, sign) (got {shape})."
+        )
+    segs.sort()
+    for (a0, a1, _), (b0, b1, _) in itertools.pairwise(segs):
+        if b0 < a1:
+            raise ValueError(
+                f"segments overlap: [{a0:g}, {a1:g}] and [{b0:g}, {b1:g}] (got "
+                f"segments={segments!r}); sub-electrodes of one pair must be disjoint."
+            )
+    return tuple(segs)
+
+
+def _is_sequence(x: Any) -> bool:
+    """A list, tuple or array (not a string or a mapping)."""
+    if isinstance(x, np.ndarray):
+        return x.ndim >= 1
+    return isinstance(x, Sequence) and not isinstance(x, str | bytes)
+
+
+def pair_overlap(a: ElectrodePair, b: ElectrodePair) -> tuple[float, float] | None:
+    """The first stretch ``(s0, s1)`` of the flag covered by both pairs, or ``None``.
+
+    Stretches shorter than :data:`OVERLAP_TOL` and than half the shorter part
+    (pairs that touch, up to rounding) do not count.
+
+    Examples
+    --------
+    >>> c = StandardCircuit(alpha=0.1, beta=1.0)
+    >>> pair_overlap(ElectrodePair(s_plus=0.6, circuit=c),
+    ...              ElectrodePair(s_minus=0.4, circuit=c))
+    (0.4, 0.6)
+    >>> pair_overlap(ElectrodePair(s_plus=0.5, circuit=c),
+    ...              ElectrodePair(s_minus=0.5, circuit=c)) is None
+    True
+    """
+    for a0, a1, _ in a.parts:
+        for b0, b1, _ in b.parts:
+            lo, hi = max(a0, b0), min(a1, b1)
+            if hi - lo > min(OVERLAP_TOL, 0.5 * min(a1 - a0, b1 - b0)):
+                return lo, hi
+    return None
+
+
+def check_pairs_disjoint(pairs: Sequence[ElectrodePair]) -> None:
+    """Refuse two pairs whose electrodes cover a common stretch of the flag.
+
+    Each pair is a set of patches bonded to the flag; two pairs over the same
+    stretch would be the same material wired to two circuits, which the model
+    (one patch layer, docs/model.md §3.1) does not describe. Pairs numbered
+    from 1, as in a case file's ``[[pairs]]`` tables.
+
+    Raises
+    ------
+    ValueError
+        Naming both pairs, their spans and the common stretch.
+
+    Examples
+    --------
+    >>> c = StandardCircuit(alpha=0.1, beta=1.0)
+    >>> check_pairs_disjoint([ElectrodePair(circuit=c), ElectrodePair(circuit=c)])
+    ... # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    ValueError: pairs #1 (s in [0, 1]) and #2 (s in [0, 1]) overlap on s in [0, 1]: ...
+    """
+    pairs = tuple(pairs)
+    for (i, a), (j, b) in itertools.combinations(enumerate(pairs, start=1), 2):
+        common = pair_overlap(a, b)
+        if common is not None:
+            raise ValueError(
+                f"pairs #{i} ({_span(a)}) and #{j} ({_span(b)}) overlap on s in "
+                f"[{common[0]:g}, {common[1]:g}]: two pairs cannot cover the same "
+                "stretch of the flag (their patches would be the same material); "
+                "move s_minus/s_plus apart, or set allow_overlapping_pairs = true "
+                "at the top of the case file for stacked patch layers."
+            )
+
+
+def _span(p: ElectrodePair) -> str:
+    return " and ".join(f"s in [{s0:g}, {s1:g}]" for s0, s1, _ in p.parts)
 
 
 def alpha_per_patch(alpha: float, ell: float) -> float:

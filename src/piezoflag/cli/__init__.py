@@ -5,19 +5,57 @@ exposes ``register(subparsers) -> None``, which adds an ``argparse`` parser
 whose ``func`` default runs the command and returns an exit code, plus an
 integer ``ORDER`` (position in ``piezoflag --help``). Modules are discovered
 automatically, so adding a command touches no shared file.
+
+Errors (house style): one line on stderr, ``piezoflag COMMAND: error: ...``,
+naming the parameter (or the file and key, or the path) and what to do, and no
+traceback. Exit codes:
+
+* 0: done; 1: a command's own "not quite" outcome (e.g. ``run``: the cycle did
+  not saturate);
+* 2: bad input: wrong options, out-of-range parameters, bad or unreadable
+  files, unwritable outputs, an unreachable scheduler (``ValueError``,
+  ``TypeError``, ``OSError`` and its subclasses, ``PiezoflagError``);
+* 70: an internal error (a bug: please report it with the traceback);
+* 130: interrupted (Ctrl-C), after one line saying how to resume.
+
+``PIEZOFLAG_DEBUG=1`` in the environment prints the traceback before the line.
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
+import errno
 import importlib
+import logging
+import os
 import pkgutil
+import signal
 import sys
-from collections.abc import Sequence
+import traceback
+from collections.abc import Iterator, Sequence
+from pathlib import Path
+from typing import Any, NoReturn
 
 from piezoflag._version import __version__
+from piezoflag.errors import PiezoflagError
 
-__all__ = ["main"]
+__all__ = ["DEBUG_ENV", "EXIT_INTERNAL", "describe_error", "main"]
+
+#: Environment variable that asks for tracebacks (``PIEZOFLAG_DEBUG=1``).
+DEBUG_ENV = "PIEZOFLAG_DEBUG"
+#: Exit code of an internal error (sysexits.h EX_SOFTWARE).
+EXIT_INTERNAL = 70
+#: Loggers of the parallel back-ends, silenced once the user pressed Ctrl-C
+#: (their shutdown chatter is not an error of the run).
+_NOISY_LOGGERS = ("distributed", "tornado", "asyncio", "bokeh")
+
+
+class _Parser(argparse.ArgumentParser):
+    """An ``ArgumentParser`` whose usage errors are one line (exit 2)."""
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(2, f"{self.prog}: error: {message}; see '{self.prog} --help'.\n")
 
 
 def _command_modules() -> list[object]:
@@ -31,10 +69,11 @@ def _command_modules() -> list[object]:
 
 def build_parser() -> argparse.ArgumentParser:
     """Return the top-level parser with every subcommand registered."""
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="piezoflag",
         description="Piezoelectric energy-harvesting flags: standard and SSHI "
         "circuits on a weakly nonlinear flutter model.",
+        epilog=f"Errors are one line; set {DEBUG_ENV}=1 for a traceback.",
     )
     parser.add_argument(
         "--version", action="version", version=f"piezoflag {__version__}"
@@ -45,6 +84,158 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _debug() -> bool:
+    return os.environ.get(DEBUG_ENV, "").strip().lower() not in ("", "0", "false", "no")
+
+
+def _one_line(text: str) -> str:
+    return " ".join(str(text).split())
+
+
+def _first_file_on_path(path: str) -> str | None:
+    """The first existing ancestor of ``path`` that is a file (not a folder)."""
+    p = Path(path)
+    for q in (*reversed(p.parents), p):
+        if str(q) in ("", "."):
+            continue
+        if q.exists() and not q.is_dir():
+            return str(q)
+        if not q.exists():
+            return None
+    return None
+
+
+def _scheduler_hint(args: argparse.Namespace | None, text: str) -> str | None:
+    sched = getattr(args, "scheduler", None) if args is not None else None
+    low = text.lower()
+    if sched and ("connect" in low or "timed out" in low or "timeout" in low):
+        return (
+            f"cannot reach the Dask scheduler --scheduler {sched} ({text}); check "
+            "that the scheduler is running and that this machine can reach its "
+            "address and port, or drop --scheduler to run on local workers."
+        )
+    return None
+
+
+def _os_error(exc: OSError, args: argparse.Namespace | None) -> str:
+    """One line for a file-system or network error: the path and what to do."""
+    path = exc.filename
+    if path is None:  # a message of our own, or a network error
+        text = _one_line(str(exc)) or type(exc).__name__
+        hint = _scheduler_hint(args, text)
+        if hint:
+            return hint
+        if isinstance(exc, TimeoutError):
+            return f"{text} (timed out); check the network and retry."
+        return text
+    p = os.fsdecode(path) if isinstance(path, bytes | os.PathLike) else str(path)
+    reason = exc.strerror or type(exc).__name__
+    code = exc.errno
+    if isinstance(exc, NotADirectoryError | FileExistsError) or code in (
+        errno.ENOTDIR,
+        errno.EEXIST,
+    ):
+        blocker = _first_file_on_path(p)
+        if blocker is not None:
+            return (
+                f"cannot use {p!r}: {blocker!r} is a file, not a folder; choose a "
+                "path whose folders are folders (or move that file away)."
+            )
+        return (
+            f"cannot create {p!r}: it already exists ({reason}); choose another path."
+        )
+    if isinstance(exc, IsADirectoryError) or code == errno.EISDIR:
+        return (
+            f"{p!r} is a folder, not a file; give a file name, e.g. "
+            f"{os.path.join(p, 'out')!r}."
+        )
+    if isinstance(exc, PermissionError) or code in (errno.EACCES, errno.EPERM):
+        if os.path.isdir(p) and os.access(p, os.W_OK):
+            # e.g. netCDF asked to create a file where a folder is
+            return (
+                f"{p!r} is a folder, not a file; give a file name, e.g. "
+                f"{os.path.join(p, 'out')!r}."
+            )
+        return (
+            f"permission denied: {p!r}; check that you may read (inputs) or write "
+            "(outputs, and their folder) there, or choose another path."
+        )
+    if code == errno.EROFS:
+        return f"{p!r} is on a read-only file system; choose a writable path."
+    if code == errno.ENOSPC:
+        return (
+            f"no space left on the device holding {p!r}; free space or choose "
+            "another path."
+        )
+    if isinstance(exc, FileNotFoundError) or code == errno.ENOENT:
+        parent = os.path.dirname(p)
+        if parent and not os.path.isdir(parent):
+            return (
+                f"{p!r} does not exist: its folder {parent!r} is missing; check "
+                "the path."
+            )
+        return f"{p!r} does not exist; check the path."
+    other = f" -> {os.fsdecode(exc.filename2)!r}" if exc.filename2 else ""
+    return f"{reason}: {p!r}{other}; check the path and its permissions."
+
+
+def describe_error(
+    exc: BaseException, args: argparse.Namespace | None = None
+) -> tuple[int, str]:
+    """The exit code and the one-line message for an exception of a command.
+
+    Examples
+    --------
+    >>> describe_error(ValueError("beta must be in (0, 1e+06] (got beta=-1.0)."))
+    (2, 'beta must be in (0, 1e+06] (got beta=-1.0).')
+    >>> describe_error(IsADirectoryError(21, "Is a directory", "out"))
+    (2, "'out' is a folder, not a file; give a file name, e.g. 'out/out'.")
+    """
+    if isinstance(exc, UnicodeDecodeError):  # a ValueError: test it first
+        bad = exc.object[exc.start : exc.start + 1].hex()
+        return 2, (
+            f"cannot read a file as {exc.encoding} text (byte 0x{bad} at offset "
+            f"{exc.start}: {exc.reason}); save it as UTF-8 text."
+        )
+    if isinstance(exc, OSError):
+        return 2, _os_error(exc, args)
+    if isinstance(exc, ValueError | TypeError | PiezoflagError):
+        text = _one_line(str(exc)) or type(exc).__name__
+        return 2, _scheduler_hint(args, text) or text
+    return EXIT_INTERNAL, (
+        f"internal error: {type(exc).__name__}: {_one_line(str(exc))} (a bug; rerun "
+        f"with {DEBUG_ENV}=1 for the traceback and report it)."
+    )
+
+
+@contextlib.contextmanager
+def _quiet_interrupts() -> Iterator[None]:
+    """On Ctrl-C, silence the back-ends' loggers, then raise KeyboardInterrupt.
+
+    Shutting down a process pool or a Dask cluster after Ctrl-C makes their
+    loggers report the torn connections; those reports are not errors of the
+    run, so they are muted while the command unwinds (and restored after).
+    """
+    levels = {n: logging.getLogger(n).level for n in _NOISY_LOGGERS}
+
+    def on_sigint(signum: int, frame: Any) -> None:
+        for n in _NOISY_LOGGERS:
+            logging.getLogger(n).setLevel(logging.CRITICAL + 1)
+        raise KeyboardInterrupt
+
+    try:
+        previous = signal.signal(signal.SIGINT, on_sigint)
+    except ValueError:  # not the main thread: leave signals alone
+        previous = None
+    try:
+        yield
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGINT, previous)
+        for n, level in levels.items():
+            logging.getLogger(n).setLevel(level)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``piezoflag`` console script."""
     parser = build_parser()
@@ -52,22 +243,31 @@ def main(argv: Sequence[str] | None = None) -> int:
     if not getattr(args, "func", None):
         parser.print_help()
         return 2
+    prefix = f"piezoflag {args.command}"
     try:
-        return int(args.func(args) or 0)
-    except (ValueError, TypeError, FileNotFoundError) as exc:
-        # Bad input: one clear line, no traceback (house style).
-        print(f"piezoflag {args.command}: error: {exc}", file=sys.stderr)
-        return 2
+        with _quiet_interrupts():
+            return int(args.func(args) or 0)
     except BrokenPipeError:  # output piped into `head` and the like
+        with contextlib.suppress(Exception):  # no "Exception ignored" at exit
+            os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 0
     except KeyboardInterrupt:
-        # Ctrl-C: finished sweep points are already in the store
-        print(
-            f"piezoflag {args.command}: interrupted; rerun the same command to "
-            "resume (a sweep store keeps every finished point).",
-            file=sys.stderr,
+        if _debug():
+            traceback.print_exc()
+        resume = (
+            "; rerun the same command to resume (the store keeps every finished point)"
+            if args.command in ("sweep", "optimize")
+            else ""
         )
+        with contextlib.suppress(Exception, KeyboardInterrupt):
+            print(f"{prefix}: interrupted{resume}.", file=sys.stderr)
         return 130
+    except Exception as exc:
+        code, line = describe_error(exc, args)
+        if _debug():
+            traceback.print_exc()
+        print(f"{prefix}: error: {line}", file=sys.stderr)
+        return code
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -1,4 +1,10 @@
-"""Helpers shared by the subcommands: case from flags, output formatting."""
+"""Helpers shared by the subcommands: case from flags, output formatting.
+
+:func:`case_from_args` applies the same rules as a case file (the flags only
+override its values) plus one rule of the CLI: ``run`` refuses M* = 0, since
+its answer, the efficiency η = P_e/(½ M* A), needs a fluid (the Python API
+accepts M* = 0 for vacuum checks; ``stability`` answers "no threshold").
+"""
 
 from __future__ import annotations
 
@@ -13,7 +19,17 @@ from piezoflag.circuits.electrode import ElectrodePair
 from piezoflag.circuits.registry import CIRCUIT_KINDS
 from piezoflag.circuits.standard import StandardCircuit
 
-__all__ = ["add_case_arguments", "case_from_args", "print_json", "print_table"]
+__all__ = [
+    "NEEDS_FLUID",
+    "add_case_arguments",
+    "case_from_args",
+    "print_json",
+    "print_table",
+]
+
+#: Commands whose answer needs a fluid load (M* > 0): ``run`` reports
+#: η = P_e/(½ M* A), undefined in vacuum.
+NEEDS_FLUID = frozenset({"run"})
 
 
 def add_case_arguments(p: argparse.ArgumentParser, *, circuit: bool = True) -> None:
@@ -55,7 +71,10 @@ def add_case_arguments(p: argparse.ArgumentParser, *, circuit: bool = True) -> N
 def _parse_electrode(text: str) -> tuple[float, float]:
     parts = text.split(",")
     if len(parts) != 2:
-        raise ValueError(f"--electrode must be S0,S1 (got --electrode={text!r}).")
+        raise ValueError(
+            f"--electrode must be S0,S1 with 0 <= S0 < S1 <= 1, e.g. 0,0.5 (got "
+            f"--electrode={text!r})."
+        )
     try:
         a, b = float(parts[0]), float(parts[1])
     except ValueError:
@@ -84,6 +103,14 @@ def case_from_args(args: argparse.Namespace) -> Case:
         fl["nonlinear"] = False
     if fl:
         flag = dataclasses.replace(flag, **fl)
+    command = getattr(args, "command", None)
+    if command in NEEDS_FLUID and flag.m_star == 0.0:
+        src = "--m-star" if getattr(args, "m_star", None) is not None else case.source
+        raise ValueError(
+            f"m_star must be in (0, 100] for `piezoflag {command}` (got m_star=0.0 "
+            f"from {src}): M* = 0 is a flag in vacuum, with no fluid load, so no "
+            "flutter and no efficiency eta = P_e/(1/2 M* A); give M* > 0."
+        )
     pairs = list(case.pairs)
     base = (
         pairs[0]
@@ -127,7 +154,15 @@ def case_from_args(args: argparse.Namespace) -> Case:
         ElectrodePair(s_minus=s0, s_plus=s1, circuit=circuit, segments=segs),
         *pairs[1:],
     ]
-    return dataclasses.replace(case, flag=flag, pairs=tuple(pairs))
+    try:
+        return dataclasses.replace(case, flag=flag, pairs=tuple(pairs))
+    except ValueError as exc:  # --electrode moved pair 0 onto another pair
+        opt = (
+            f"--electrode {args.electrode}: "
+            if getattr(args, "electrode", None)
+            else ""
+        )
+        raise ValueError(f"{case.source}: {opt}{exc}") from None
 
 
 def _clean(obj: Any) -> Any:

@@ -40,69 +40,130 @@ def register(subparsers: Any) -> None:
     p.add_argument("--motion", choices=("sine", "csv"), default="sine")
     p.add_argument("--omega", type=float, help="angular frequency (sine motion)")
     p.add_argument("--theta0", type=float, help="amplitude [rad] (sine motion)")
-    p.add_argument("--phase", type=float, default=0.0, help="phase [rad] (sine)")
+    p.add_argument("--phase", type=float, help="phase [rad] (sine motion, default 0)")
     p.add_argument("--csv", metavar="FILE", help="CSV with columns t, theta")
     p.add_argument("--circuit", choices=tuple(CIRCUIT_KINDS), default="sshi")
     p.add_argument(
-        "--q-i", type=float, default=1.9, help="inversion quality factor Q_i"
+        "--q-i",
+        type=float,
+        help=f"inversion quality factor Q_i (sshi, sshi-rlc; default {Q_I})",
     )
     p.add_argument(
         "--inversion",
         type=float,
         default=None,
-        help="inversion coefficient gamma (overrides --q-i)",
+        help="inversion coefficient gamma (sshi, sshi-rlc; overrides --q-i)",
     )
     p.add_argument(
         "--gamma-lc",
         type=float,
-        default=180.0,
-        help="Gamma, angular frequency of the L C loop (sshi-rlc)",
+        help=f"Gamma, angular frequency of the L C loop (sshi-rlc; default {GAMMA_LC})",
     )
     p.add_argument("--beta", type=float, required=True, help="load beta = R C U/L")
     p.add_argument("--alpha", type=float, default=1.0, help="coupling alpha")
     p.add_argument("--u-star", type=float, default=1.0, help="reduced velocity U*")
     p.add_argument("--ell", type=float, default=1.0, help="electrode length")
-    p.add_argument("--trigger", choices=("theta", "voltage"), default="theta")
-    p.add_argument("--switch-delay", type=float, default=0.0)
-    p.add_argument("--lockout", type=float, default=0.0)
-    p.add_argument("--hysteresis", type=float, default=0.5)
+    p.add_argument(
+        "--trigger",
+        choices=("theta", "voltage"),
+        help="switch trigger (sshi, sshi-rlc)",
+    )
+    p.add_argument(
+        "--switch-delay", type=float, help="detection delay (sshi, sshi-rlc)"
+    )
+    p.add_argument("--lockout", type=float, help="lock-out time (sshi, sshi-rlc)")
+    p.add_argument(
+        "--hysteresis",
+        type=float,
+        help=f"amplitude hysteresis (sshi, sshi-rlc; default {HYSTERESIS})",
+    )
     p.add_argument("--method", choices=("auto", "exact", "ode"), default="auto")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=run)
 
 
+#: Defaults of the switched circuits' options.
+Q_I, GAMMA_LC, HYSTERESIS = 1.9, 180.0, 0.5
+#: Option -> the circuits it applies to (any other circuit refuses it).
+_CIRCUIT_OPTIONS = {
+    "q_i": ("sshi", "sshi-rlc"),
+    "inversion": ("sshi", "sshi-rlc"),
+    "gamma_lc": ("sshi-rlc",),
+    "trigger": ("sshi", "sshi-rlc"),
+    "switch_delay": ("sshi", "sshi-rlc"),
+    "lockout": ("sshi", "sshi-rlc"),
+    "hysteresis": ("sshi", "sshi-rlc"),
+}
+#: Option -> the motion it applies to.
+_MOTION_OPTIONS = {"omega": "sine", "theta0": "sine", "phase": "sine", "csv": "csv"}
+
+
+def _opt(name: str) -> str:
+    return "--" + name.replace("_", "-")
+
+
+def _refuse_unused(args: argparse.Namespace) -> None:
+    """An option the chosen circuit or motion does not read is an error, not
+    silently ignored."""
+    for name, kinds in _CIRCUIT_OPTIONS.items():
+        if getattr(args, name) is not None and args.circuit not in kinds:
+            raise ValueError(
+                f"{_opt(name)} applies to --circuit {' or '.join(kinds)} (got "
+                f"--circuit {args.circuit}); drop {_opt(name)} or change --circuit."
+            )
+    if args.q_i is not None and args.inversion is not None:
+        raise ValueError(
+            f"--q-i and --inversion both set the inversion gamma = exp(-pi/(2 Q_i)) "
+            f"(got --q-i {args.q_i:g} and --inversion {args.inversion:g}); give one."
+        )
+    for name, motion in _MOTION_OPTIONS.items():
+        if getattr(args, name) is not None and args.motion != motion:
+            raise ValueError(
+                f"{_opt(name)} applies to --motion {motion} (got --motion "
+                f"{args.motion}); drop {_opt(name)} or change --motion."
+            )
+
+
 def _build(args: argparse.Namespace) -> tuple[Any, Any]:
+    _refuse_unused(args)
     if args.motion == "sine":
         if args.omega is None or args.theta0 is None:
             raise ValueError(
                 "--motion sine needs --omega and --theta0 "
                 f"(got omega={args.omega}, theta0={args.theta0})."
             )
-        motion: Any = SineMotion(theta0=args.theta0, omega=args.omega, phase=args.phase)
+        motion: Any = SineMotion(
+            theta0=args.theta0,
+            omega=args.omega,
+            phase=0.0 if args.phase is None else args.phase,
+        )
     else:
         if not args.csv:
             raise ValueError("--motion csv needs --csv FILE with columns t, theta.")
         motion = SampledMotion.from_csv(args.csv)
     sw = {
-        "trigger": args.trigger,
-        "switch_delay": args.switch_delay,
-        "lockout": args.lockout,
-        "hysteresis": args.hysteresis,
+        "trigger": args.trigger or "theta",
+        "switch_delay": 0.0 if args.switch_delay is None else args.switch_delay,
+        "lockout": 0.0 if args.lockout is None else args.lockout,
+        "hysteresis": HYSTERESIS if args.hysteresis is None else args.hysteresis,
     }
+    q_i = Q_I if args.q_i is None else args.q_i
     if args.circuit == "standard":
         circuit: Any = StandardCircuit(alpha=args.alpha, beta=args.beta)
     elif args.circuit == "sshi":
         circuit = SSHICircuit(
             alpha=args.alpha,
             beta=args.beta,
-            q_i=args.q_i,
+            q_i=q_i,
             inversion=args.inversion,
             **sw,
         )
     else:
-        q_i = args.q_i if args.inversion is None else q_i_from_inversion(args.inversion)
+        if args.inversion is not None:
+            q_i = q_i_from_inversion(args.inversion)
+        gamma = GAMMA_LC if args.gamma_lc is None else args.gamma_lc
         circuit = SSHIRLCCircuit(
-            alpha=args.alpha, beta=args.beta, q_i=q_i, gamma=args.gamma_lc, **sw
+            alpha=args.alpha, beta=args.beta, q_i=q_i, gamma=gamma, **sw
         )
     return circuit, motion
 
@@ -121,7 +182,8 @@ def run(args: argparse.Namespace) -> int:
         "switch_loss": res.switch_loss,
         "energy_residual": res.energy_residual,
         "closed_form_power": exact,
-        "relative_error": None if exact is None else res.power / exact - 1.0,
+        # undefined where the closed form is 0 (alpha = 0: nothing harvested)
+        "relative_error": None if not exact else res.power / exact - 1.0,
         "p_normalised": None,
         "inversion": inv,
         "switches_per_period": res.switches_per_period,
@@ -133,18 +195,20 @@ def run(args: argparse.Namespace) -> int:
             "motion": args.motion,
             "omega": args.omega,
             "theta0": args.theta0,
-            "phase": args.phase,
+            "phase": getattr(motion, "phase", None),
             "csv": args.csv,
             "alpha": args.alpha,
             "beta": args.beta,
             "u_star": args.u_star,
             "ell": args.ell,
             "q_i": getattr(circuit, "q_i", None),
-            "gamma_lc": args.gamma_lc if args.circuit == "sshi-rlc" else None,
-            "trigger": args.trigger,
-            "switch_delay": args.switch_delay,
-            "lockout": args.lockout,
-            "hysteresis": args.hysteresis,
+            "gamma_lc": getattr(circuit, "gamma", None)
+            if args.circuit == "sshi-rlc"
+            else None,
+            "trigger": getattr(circuit, "trigger", None),
+            "switch_delay": getattr(circuit, "switch_delay", None),
+            "lockout": getattr(circuit, "lockout", None),
+            "hysteresis": getattr(circuit, "hysteresis", None),
             "x": args.beta * args.omega if args.motion == "sine" else None,
         },
     }
@@ -173,9 +237,13 @@ def run(args: argparse.Namespace) -> int:
     if out["p_normalised"] is not None:
         rows.append(("p = P/(a^2 th0^2 w/(U*^2 l))", f"{out['p_normalised']:.10g}"))
     if exact is not None:
+        rel = out["relative_error"]
         rows += [
             ("closed form P", f"{exact:.10g}"),
-            ("relative error", f"{out['relative_error']:.2e}"),
+            (
+                "relative error",
+                "n/a (closed form is 0)" if rel is None else f"{rel:.2e}",
+            ),
         ]
     rows += [
         ("switches per period", f"{res.switches_per_period:g}"),

@@ -1,13 +1,19 @@
-"""``piezoflag convert``: an SI device (TOML) to the non-dimensional groups."""
+"""``piezoflag convert``: an SI device (TOML) to the non-dimensional groups.
+
+The device is read by :func:`piezoflag.case.device.load_device`, the same
+reader ``piezoflag run --device`` uses, so both accept and refuse the same
+files: the SI values must be positive and the groups they give must lie in the
+model's ranges (U*, M*, H*, α, β, Γ, Q_i).
+"""
 
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 
-from piezoflag.case.device import Device
-from piezoflag.case.toml import read_toml
+from piezoflag.case.device import load_device
 from piezoflag.cli._common import print_json, print_table
+
+__all__ = ["ORDER", "load_device", "register", "run"]
 
 ORDER = 30
 
@@ -19,31 +25,14 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
         help="map an SI device file to U*, M*, H*, alpha, beta, Gamma",
         description="DEVICE.toml holds a [device] table with the SI quantities of "
         "the paper's Table 2: mu, u_inf, length, width, bending_rigidity, "
-        "capacitance, chi, conductance or resistance, inductance, q_i, rho_fluid.",
+        "capacitance, chi, conductance or resistance, inductance, q_i, rho_fluid. "
+        "The groups must lie in the model's ranges (U* in (0, 200], M* in "
+        "[0, 100], H* in (0, 2], alpha in [0, 10], beta in (0, 1e6], Gamma in "
+        "[1, 1e5], Q_i in (0, 1e4]), as for `piezoflag run --device`.",
     )
     p.add_argument("device", help="TOML file with a [device] table")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=run)
-
-
-def load_device(path: str | Path) -> Device:
-    """Read a :class:`Device` from the ``[device]`` table of a TOML file."""
-    p = Path(path)
-    data = read_toml(p, "device")
-    tab = data.get("device", data)
-    allowed = set(Device.__dataclass_fields__)
-    unknown = set(tab) - allowed
-    if unknown:
-        raise ValueError(
-            f"{p} [device]: unknown key(s) {', '.join(sorted(unknown))}; valid keys "
-            f"are {', '.join(sorted(allowed))}."
-        )
-    try:
-        return Device(**tab)
-    except TypeError as exc:
-        raise ValueError(f"{p} [device]: {exc}") from None
-    except ValueError as exc:
-        raise ValueError(f"{p} [device]: {exc}") from None
 
 
 def run(args: argparse.Namespace) -> int:

@@ -91,13 +91,30 @@ class FlagParams:
             hint="H* = H/L is the aspect ratio; slender-body theory needs H* <~ 1.",
         )
         check_range("c_d", self.c_d, low=0.0, high=10.0)
-        check_int("n_modes", self.n_modes, 1, 20)
-        check_bool("nonlinear", self.nonlinear)
-        check_choice("coupling", self.coupling, ("cubic", "linear"))
+        # store plain Python numbers (np.int64, np.float32, np.bool_ in, int,
+        # float, bool out): to_dict() and JSON never see a NumPy scalar
+        n_modes = check_int("n_modes", self.n_modes, 1, 20)
+        norm: dict[str, object] = {
+            name: float(getattr(self, name))
+            for name in ("u_star", "m_star", "h_star", "c_d")
+        }
+        norm["n_modes"] = n_modes
+        norm["nonlinear"] = check_bool("nonlinear", self.nonlinear)
+        norm["coupling"] = check_choice("coupling", self.coupling, ("cubic", "linear"))
         if self.n_quad is not None:
-            check_int("n_quad", self.n_quad, 4 * self.n_modes, 2000)
-        for name in ("u_star", "m_star", "h_star", "c_d"):
-            object.__setattr__(self, name, float(getattr(self, name)))
+            norm["n_quad"] = check_int("n_quad", self.n_quad, 4 * n_modes, 2000)
+        if self.dimensional is not None:
+            if not isinstance(self.dimensional, dict):
+                raise TypeError(
+                    "dimensional must be a dict of SI inputs or None (got "
+                    f"dimensional={self.dimensional!r})."
+                )
+            norm["dimensional"] = {
+                str(k): check_range(f"dimensional[{k!r}]", v)
+                for k, v in self.dimensional.items()
+            }
+        for name, value in norm.items():
+            object.__setattr__(self, name, value)
 
     @property
     def added_mass(self) -> float:

@@ -81,8 +81,9 @@ class SolverOptions:
     rtol: float = 1e-9
 
     def __post_init__(self) -> None:
+        norm: dict[str, object] = {}
         if self.dt is not None:
-            check_range(
+            norm["dt"] = check_range(
                 "dt",
                 self.dt,
                 low=0.0,
@@ -90,22 +91,38 @@ class SolverOptions:
                 low_open=True,
                 hint="dt=None picks an accurate step automatically.",
             )
-        check_range("t_max", self.t_max, low=0.0, high=1e7, low_open=True)
-        check_range("t_min", self.t_min, low=0.0, high=float(self.t_max))
-        check_range(
+        t_max = check_range("t_max", self.t_max, low=0.0, high=1e7, low_open=True)
+        norm["t_max"] = t_max
+        norm["t_min"] = check_range(
+            "t_min", self.t_min, low=0.0, high=t_max, hint="t_min may not exceed t_max."
+        )
+        norm["saturation_tol"] = check_range(
             "saturation_tol", self.saturation_tol, low=0.0, high=1.0, low_open=True
         )
-        check_int("saturation_cycles", self.saturation_cycles, 1, 1000)
-        check_int("average_cycles", self.average_cycles, 1, 1000)
-        check_range(
+        norm["saturation_cycles"] = check_int(
+            "saturation_cycles", self.saturation_cycles, 1, 1000
+        )
+        norm["average_cycles"] = check_int(
+            "average_cycles", self.average_cycles, 1, 1000
+        )
+        norm["stationary_tol"] = check_range(
             "stationary_tol", self.stationary_tol, low=0.0, high=1.0, low_open=True
         )
-        check_int("stationary_window", self.stationary_window, 0, 10000)
-        check_range("perturbation", self.perturbation, low=0.0, high=1.0, low_open=True)
-        check_int("record_stride", self.record_stride, 1, 10**6)
-        check_range("blowup_amplitude", self.blowup_amplitude, low=0.0, low_open=True)
-        check_choice("backend", self.backend, ("numba", "scipy"))
-        check_range("rtol", self.rtol, low=1e-14, high=1e-2)
+        norm["stationary_window"] = check_int(
+            "stationary_window", self.stationary_window, 0, 10000
+        )
+        norm["perturbation"] = check_range(
+            "perturbation", self.perturbation, low=0.0, high=1.0, low_open=True
+        )
+        norm["record_stride"] = check_int("record_stride", self.record_stride, 1, 10**6)
+        norm["blowup_amplitude"] = check_range(
+            "blowup_amplitude", self.blowup_amplitude, low=0.0, low_open=True
+        )
+        norm["backend"] = check_choice("backend", self.backend, ("numba", "scipy"))
+        norm["rtol"] = check_range("rtol", self.rtol, low=1e-14, high=1e-2)
+        # plain Python numbers only (np.int64 in, int out): JSON-safe to_dict()
+        for name, value in norm.items():
+            object.__setattr__(self, name, value)
 
     @property
     def step(self) -> StepOptions:
@@ -151,12 +168,14 @@ class StepOptions:
     record_stride: int = 1
 
     def __post_init__(self) -> None:
-        SolverOptions(
+        full = SolverOptions(
             dt=self.dt,
             backend=self.backend,
             rtol=self.rtol,
             record_stride=self.record_stride,
         )
+        for name in self.FIELDS:  # the validated, plain-Python values
+            object.__setattr__(self, name, getattr(full, name))
 
 
 @dataclass(frozen=True, kw_only=True, slots=True)
@@ -193,4 +212,6 @@ class CycleOptions:
     blowup_amplitude: float = 5.0
 
     def __post_init__(self) -> None:
-        SolverOptions(**{f: getattr(self, f) for f in self.FIELDS})
+        full = SolverOptions(**{f: getattr(self, f) for f in self.FIELDS})
+        for name in self.FIELDS:  # the validated, plain-Python values
+            object.__setattr__(self, name, getattr(full, name))
