@@ -167,6 +167,11 @@ class LimitCycle:
     def message(self) -> str:
         """Human-readable outcome, including validity."""
         msg = self.solution.message
+        if self.fluttering and self.solution.system.flag.m_star == 0.0:
+            return msg + (
+                "; the efficiency is undefined without a fluid (M* = 0: "
+                "P_f = M* A / 2 = 0), so the result is not valid"
+            )
         if self.fluttering and not self.blew_up and not self.valid:
             msg += (
                 f"; outside the cubic model's validity (max tip slope "
@@ -346,7 +351,12 @@ def analyse(
     slope = float(np.max(np.abs(yp1)))
     th = sol.tip_angle[win] if np.any(win) else np.array([nan])
     A_pp = A if amplitude == "peak_to_peak" else 2 * A
-    valid = bool(slope <= VALID_MAX_TIP_SLOPE and A_pp <= VALID_MAX_AMPLITUDE)
+    # inside the cubic model's range, and with a fluid (η needs P_f = ½ M* A)
+    valid = bool(
+        slope <= VALID_MAX_TIP_SLOPE
+        and A_pp <= VALID_MAX_AMPLITUDE
+        and sysm.flag.m_star > 0.0
+    )
     return LimitCycle(
         amplitude=A,
         frequency=K / T,

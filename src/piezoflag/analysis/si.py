@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+import math
 from typing import Any
+
+import numpy as np
 
 from piezoflag.case.device import Device
 
@@ -33,7 +36,9 @@ def to_si(result: Any, device: Device) -> dict[str, float]:
         win = result.solution.t >= result.solution.t[-1] - 2.0 / max(
             result.frequency, 1e-9
         )
-        out["voltage_peak_v"] = float(abs(v[win]).max() * sc["voltage_v"])
+        # NaN for a run with no cycle (failed, decayed or too short)
+        peak = float(abs(v[win]).max()) if np.any(win) else math.nan
+        out["voltage_peak_v"] = peak * sc["voltage_v"]
         c = sysm.pairs[0].circuit
         out["resistance_ohm"] = device.resistance_for(c.beta)
         if getattr(c, "gamma", None) is not None:  # a resolved inductive switch

@@ -114,10 +114,17 @@ class SSHICircuit:
 
     def __post_init__(self) -> None:
         check_alpha_beta(self.alpha, self.beta)
-        check_range("q_i", self.q_i, low=0.0, high=1e4, low_open=True)
+        q_i = check_range("q_i", self.q_i, low=0.0, high=1e4, low_open=True)
         if self.inversion is not None:
-            check_range("inversion", self.inversion, low=0.0, high=1.0, high_open=True)
+            inv = check_range(
+                "inversion", self.inversion, low=0.0, high=1.0, high_open=True
+            )
+            object.__setattr__(self, "inversion", inv)
         check_switch_options(self)
+        # store plain Python numbers (a NumPy scalar would break JSON output)
+        for name in ("alpha", "beta", "switch_delay", "lockout", "hysteresis"):
+            object.__setattr__(self, name, float(getattr(self, name)))
+        object.__setattr__(self, "q_i", q_i)
 
     @property
     def gamma_inv(self) -> float:

@@ -70,8 +70,8 @@ class SSHIRLCCircuit:
 
     def __post_init__(self) -> None:
         check_alpha_beta(self.alpha, self.beta)
-        check_range("q_i", self.q_i, low=0.0, high=1e4, low_open=True)
-        check_range(
+        q_i = check_range("q_i", self.q_i, low=0.0, high=1e4, low_open=True)
+        gamma = check_range(
             "gamma",
             self.gamma,
             low=1.0,
@@ -79,7 +79,13 @@ class SSHIRLCCircuit:
             hint="Gamma = L/(U∞ sqrt(L_e C)); the resolved switch needs Gamma >> 1.",
         )
         check_switch_options(self)
-        check_int("substeps", self.substeps, 4, 100000)
+        substeps = check_int("substeps", self.substeps, 4, 100000)
+        # store plain Python numbers (a NumPy scalar would break JSON output)
+        for name in ("alpha", "beta", "switch_delay", "lockout", "hysteresis"):
+            object.__setattr__(self, name, float(getattr(self, name)))
+        object.__setattr__(self, "q_i", q_i)
+        object.__setattr__(self, "gamma", gamma)
+        object.__setattr__(self, "substeps", substeps)
 
     @property
     def zeta(self) -> float:

@@ -117,3 +117,16 @@ def test_step_limit_advice_rounds_down() -> None:
     assert lim.exceeded and lim.advice() == "0.0278"
     assert StepLimit(dt=0.01, limit=0.0501, scale="", auto_dt=0.03).advice() == "0.0501"
     assert not StepLimit(dt=0.01, limit=0.0501, scale="", auto_dt=0.03).exceeded
+
+
+def test_vacuum_flag_is_not_valid() -> None:
+    """M* = 0 (a flag in vacuum): η = P_e/(½ M* A) is undefined, so the result
+    is flagged invalid with the reason, never a silent NaN marked valid."""
+    import piezoflag as pf
+
+    flag = pf.FlagParams(u_star=14.5, m_star=0.0, h_star=0.3, n_modes=4)
+    pair = pf.ElectrodePair(circuit=pf.StandardCircuit(alpha=0.1, beta=1.0))
+    lc = pf.limit_cycle(flag, [pair], pf.SolverOptions(dt=0.02, t_max=60.0, t_min=1.0))
+    assert not lc.valid
+    if lc.fluttering:
+        assert "M* = 0" in lc.message
