@@ -4,22 +4,97 @@
   (default ``<case stem>.zarr`` in the current directory); rerunning resumes.
 * ``export STORE --netcdf F --csv F``: write a store as netCDF and/or CSV.
 * ``optimize CASE --over beta [--bounds A B]``: maximise η over one parameter.
+
+Faults end in one line on stderr, never a traceback: SIGTERM tears the
+workers down and exits 143 with a resume hint; points whose workers kept
+dying exit 1 (they are left not done, a rerun retries them); damaged store
+points are reported as one warning line each and computed again.
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import math
+import signal
+import sys
+import threading
 import time
+import warnings
+from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-__all__ = ["ORDER", "register", "run_export", "run_optimize", "run_sweep"]
+__all__ = [
+    "ORDER",
+    "SweepTerminated",
+    "faults_as_lines",
+    "register",
+    "run_export",
+    "run_optimize",
+    "run_sweep",
+]
 
 ORDER = 40
+
+
+class SweepTerminated(KeyboardInterrupt):
+    """SIGTERM arrived: unwind (tearing the workers down) and exit 143."""
+
+
+@contextlib.contextmanager
+def _sigterm_unwinds() -> Iterator[None]:
+    """SIGTERM raises :class:`SweepTerminated` in the main thread (once; a
+    second SIGTERM during the teardown is ignored)."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def handler(signum: int, frame: Any) -> None:
+        signal.signal(signal.SIGTERM, signal.SIG_IGN)
+        raise SweepTerminated()
+
+    old = signal.signal(signal.SIGTERM, handler)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, old)
+
+
+def faults_as_lines(command: str, body: Callable[[], int], *, store: Any = None) -> int:
+    """Run ``body`` with the CLI's fault handling (see the module docstring).
+
+    Warnings print as one line each; :class:`SweepTerminated` exits 143 and
+    :class:`~piezoflag.sweeps.driver.SweepIncomplete` exits 1, each with one
+    line on stderr. Bad input (``ValueError``, ``TypeError``, ``OSError``) is
+    left to :func:`piezoflag.cli.main` (one line, exit 2).
+    """
+    from piezoflag.sweeps.driver import SweepIncomplete
+
+    def show(message: Any, category: Any, *args: Any, **kwargs: Any) -> None:
+        text = " ".join(str(message).split())
+        print(f"piezoflag {command}: warning: {text}", file=sys.stderr)
+
+    where = f" in {store}" if store is not None else ""
+    try:
+        with _sigterm_unwinds(), warnings.catch_warnings():
+            warnings.simplefilter("always")
+            warnings.showwarning = show
+            return body()
+    except SweepTerminated:
+        print(
+            f"piezoflag {command}: terminated (SIGTERM); the workers are stopped "
+            f"and every finished point is stored{where}; rerun the same command "
+            "to resume.",
+            file=sys.stderr,
+        )
+        return 143
+    except SweepIncomplete as exc:
+        print(f"piezoflag {command}: error: {exc}", file=sys.stderr)
+        return 1
 
 
 def _add_backend(p: argparse.ArgumentParser) -> None:
@@ -43,6 +118,13 @@ def _add_backend(p: argparse.ArgumentParser) -> None:
         help="local process-pool size (1: in this process)",
     )
     g.add_argument("--quiet", action="store_true", help="no progress bar")
+    g.add_argument(
+        "--max-retries",
+        type=int,
+        default=3,
+        metavar="N",
+        help="resubmit a point whose worker died at most N times (default 3)",
+    )
 
 
 def register(subparsers: Any) -> None:
@@ -63,7 +145,15 @@ def register(subparsers: Any) -> None:
     p.add_argument(
         "--overwrite",
         action="store_true",
-        help="replace a store made with other settings",
+        help="replace a store that cannot be resumed (other settings, edited or "
+        "lost metadata)",
+    )
+    p.add_argument(
+        "--max-points",
+        type=int,
+        metavar="N",
+        help="accept a grid of up to N points (default: [sweep] max_points, "
+        "else 1000000)",
     )
     _add_backend(p)
     p.set_defaults(func=run_sweep)
@@ -78,6 +168,12 @@ def register(subparsers: Any) -> None:
     e.add_argument("store", help="sweep store directory")
     e.add_argument("--netcdf", metavar="FILE", help="netCDF output file")
     e.add_argument("--csv", metavar="FILE", help="CSV output file")
+    e.add_argument(
+        "--max-points",
+        type=int,
+        metavar="N",
+        help="accept a store of up to N points (default 1000000)",
+    )
     e.set_defaults(func=run_export)
 
     o = subparsers.add_parser(
@@ -139,7 +235,7 @@ def _rows(rows: list[tuple[str, str]]) -> None:
 def run_sweep(args: argparse.Namespace) -> int:
     """Run ``piezoflag sweep``; return the exit code."""
     from piezoflag.case.toml import load_case
-    from piezoflag.sweeps.run import default_store_path, sweep
+    from piezoflag.sweeps.run import default_store_path
 
     case = load_case(args.case)
     if not case.sweep:
@@ -148,6 +244,14 @@ def run_sweep(args: argparse.Namespace) -> int:
             "{logspace = [0.1, 10, 25]} (docs/sweeps.md)."
         )
     store = Path(args.store) if args.store else default_store_path(args.case)
+    return faults_as_lines(
+        "sweep", lambda: _sweep_and_report(args, case, store), store=store
+    )
+
+
+def _sweep_and_report(args: argparse.Namespace, case: Any, store: Path) -> int:
+    from piezoflag.sweeps.run import sweep
+
     t0 = time.perf_counter()
     ds = sweep(
         case,
@@ -157,6 +261,8 @@ def run_sweep(args: argparse.Namespace) -> int:
         workers=args.workers,
         progress=not args.quiet,
         overwrite=args.overwrite,
+        max_points=args.max_points,
+        max_retries=args.max_retries,
     )
     wall = time.perf_counter() - t0
     runs = int(ds.run.max())
@@ -210,7 +316,11 @@ def run_export(args: argparse.Namespace) -> int:
 
     if not args.netcdf and not args.csv:
         raise ValueError("export needs --netcdf FILE and/or --csv FILE.")
-    ds = open_store(args.store)
+    return faults_as_lines("export", lambda: _export(args, open_store))
+
+
+def _export(args: argparse.Namespace, open_store: Any) -> int:
+    ds = open_store(args.store, max_points=args.max_points)
     if args.netcdf:
         Path(args.netcdf).parent.mkdir(parents=True, exist_ok=True)
         ds.to_netcdf(args.netcdf)
@@ -233,6 +343,12 @@ def run_optimize(args: argparse.Namespace) -> int:
     from piezoflag.sweeps.run import optimize
 
     case = load_case(args.case)
+    return faults_as_lines(
+        "optimize", lambda: _optimize(args, case, optimize), store=args.store
+    )
+
+
+def _optimize(args: argparse.Namespace, case: Any, optimize: Any) -> int:
     res = optimize(
         case,
         args.over,
@@ -246,6 +362,7 @@ def run_optimize(args: argparse.Namespace) -> int:
         dask_local=args.dask_local,
         workers=args.workers,
         progress=not args.quiet and not args.json,
+        max_retries=args.max_retries,
     )
     m = res.metrics
     omega = m.get("omega")

@@ -12,24 +12,31 @@ Backends
     * ``serial``: in this process (``workers=1``);
     * ``processes``: :class:`concurrent.futures.ProcessPoolExecutor`, default
       ``os.cpu_count()`` workers, no setup. A worker that dies breaks the
-      pool; the pool is restarted and the lost points are resubmitted;
+      pool; the driver restarts it and resubmits the lost points. Workers
+      exit when the sweep process dies (``PR_SET_PDEATHSIG`` on Linux, and a
+      thread that polls the parent PID everywhere);
     * ``dask``: an existing ``distributed`` scheduler (``tcp://HOST:PORT``) or
-      a :class:`distributed.LocalCluster` of N single-threaded workers. Dask
-      reschedules the points of a worker that dies.
+      a :class:`distributed.LocalCluster` of N single-threaded workers on
+      127.0.0.1 with no HTTP server. Dask reschedules the points of a worker
+      that dies; a point whose workers keep dying comes back as
+      ``KilledWorker``, and the driver resubmits it a bounded number of
+      times.
 """
 
 from __future__ import annotations
 
 import abc
 import concurrent.futures as cf
+import contextlib
 import math
 import multiprocessing
 import os
+import signal
 import sys
 import time
 import uuid
 import warnings
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from types import TracebackType
 from typing import Any
 
@@ -40,8 +47,9 @@ from piezoflag.circuits.electrode import ElectrodePair
 from piezoflag.params.flag import FlagParams
 from piezoflag.params.options import SolverOptions
 from piezoflag.sweeps.store import FAILED_STATUSES, FLOAT_VARS, PAIR_VARS
+from piezoflag.sweeps.workers import pool_init, pool_task, shielded
 
-__all__ = ["Backend", "Progress", "make_backend", "run_point"]
+__all__ = ["Backend", "Progress", "make_backend", "run_point", "shielded"]
 
 
 def run_point(
@@ -145,14 +153,24 @@ def is_failed(record: dict[str, Any]) -> bool:
 
 
 class Backend(abc.ABC):
-    """Common interface: submit tasks, wait for the first to finish."""
+    """Common interface: submit tasks, wait for the first to finish.
+
+    A task whose ``result`` raises was *lost* (its worker died, or the
+    backend could not deliver it): the driver resubmits it. Where one dead
+    worker fails every pending task (``breaks_together``, the local pool),
+    the driver calls :meth:`halt`, asks :meth:`culprits` which lost tasks
+    were running on the dead worker, and :meth:`restart` s the backend.
+    """
 
     name = "base"
     n_workers = 1
+    breaks_together = False
 
     @abc.abstractmethod
-    def submit(self, fn: Callable[..., Any], args: tuple[Any, ...], key: str) -> Any:
-        """Start ``fn(*args)``; return a handle."""
+    def submit(
+        self, fn: Callable[..., Any], args: tuple[Any, ...], key: str, slot: int = -1
+    ) -> Any:
+        """Start ``fn(*args)``; return a handle (``slot``: the point's index)."""
 
     @abc.abstractmethod
     def wait_first(self, pending: Iterable[Any]) -> list[Any]:
@@ -162,15 +180,21 @@ class Backend(abc.ABC):
         """The task's return value (re-raises its exception)."""
         return handle.result()
 
-    def recoverable(self, exc: BaseException) -> bool:
-        """Whether ``exc`` means "resubmit" (the backend itself broke)."""
-        return False
+    def halt(self) -> dict[int, int | None]:
+        """Stop a broken backend; exit codes of its worker processes by PID."""
+        return {}
+
+    def culprits(
+        self, slots: Sequence[int], codes: Mapping[int, int | None]
+    ) -> set[int]:
+        """The slots among ``slots`` whose worker died on its own."""
+        return set(slots)
 
     def restart(self) -> None:  # noqa: B027 - optional hook, no-op by default
-        """Rebuild the backend after a recoverable failure."""
+        """Start the backend again after :meth:`halt`."""
 
-    def close(self) -> None:  # noqa: B027 - optional hook, no-op by default
-        """Release workers."""
+    def close(self, abort: bool = False) -> None:  # noqa: B027 - optional hook
+        """Release workers (``abort``: at once, without waiting for tasks)."""
 
     def __enter__(self) -> Backend:
         return self
@@ -178,7 +202,7 @@ class Backend(abc.ABC):
     def __exit__(
         self, et: type | None, ev: BaseException | None, tb: TracebackType | None
     ) -> None:
-        self.close()
+        self.close(abort=et is not None)
 
 
 class _Lazy:
@@ -195,7 +219,9 @@ class SerialBackend(Backend):
 
     name = "serial"
 
-    def submit(self, fn: Callable[..., Any], args: tuple[Any, ...], key: str) -> Any:
+    def submit(
+        self, fn: Callable[..., Any], args: tuple[Any, ...], key: str, slot: int = -1
+    ) -> Any:
         """Queue ``fn(*args)``."""
         return _Lazy(fn, args)
 
@@ -207,55 +233,112 @@ class SerialBackend(Backend):
 
 
 class ProcessBackend(Backend):
-    """A local process pool (no setup; default every core)."""
+    """A local process pool (no setup; default every core).
+
+    Parameters
+    ----------
+    n_workers
+        Pool size.
+    n_slots
+        Number of points (a shared array records which worker process runs
+        which point, to tell the point that killed its worker from the
+        points that were merely pending when the pool broke).
+    """
 
     name = "processes"
+    breaks_together = True
 
-    def __init__(self, n_workers: int) -> None:
+    def __init__(self, n_workers: int, n_slots: int = 0) -> None:
         self.n_workers = n_workers
-        self._start()
-
-    def _start(self) -> None:
         # Linux: fork. It needs no ``if __name__ == "__main__"`` guard in user
         # scripts and no re-import or numba-cache reload per worker. The
         # usual fork hazard (a lock held by another thread, e.g. zarr's I/O
         # loop or the progress bar) cannot bite: a worker only runs the
         # numerical kernel and pickles its result. Elsewhere: spawn.
         method = "fork" if sys.platform.startswith("linux") else "spawn"
-        ctx = multiprocessing.get_context(method)
+        self._ctx = multiprocessing.get_context(method)
+        self._slots = self._ctx.RawArray("q", max(1, n_slots))
+        self._start()
+
+    def _start(self) -> None:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", DeprecationWarning)
             self.pool = cf.ProcessPoolExecutor(
-                max_workers=self.n_workers, mp_context=ctx
+                max_workers=self.n_workers,
+                mp_context=self._ctx,
+                initializer=pool_init,
+                initargs=(self._slots, os.getpid()),
             )
             # a fork pool starts all its workers at the first submit: now
             self.pool.submit(int, 0).result()
 
-    def submit(self, fn: Callable[..., Any], args: tuple[Any, ...], key: str) -> Any:
+    def _processes(self) -> dict[int, Any]:
+        return dict(getattr(self.pool, "_processes", None) or {})
+
+    def submit(
+        self, fn: Callable[..., Any], args: tuple[Any, ...], key: str, slot: int = -1
+    ) -> Any:
         """Submit to the pool."""
-        return self.pool.submit(fn, *args)
+        if 0 <= slot < len(self._slots):
+            self._slots[slot] = 0
+        return self.pool.submit(pool_task, slot, fn, *args)
 
     def wait_first(self, pending: Iterable[Any]) -> list[Any]:
         """``concurrent.futures.wait(FIRST_COMPLETED)``."""
         done, _ = cf.wait(list(pending), return_when=cf.FIRST_COMPLETED)
         return list(done)
 
-    def recoverable(self, exc: BaseException) -> bool:
-        """A worker died: the pool is broken, its tasks can be rerun."""
-        return isinstance(exc, cf.process.BrokenProcessPool)
+    def halt(self) -> dict[int, int | None]:
+        """Shut the broken pool down (every future is then final)."""
+        procs = self._processes()
+        self.pool.shutdown(wait=True, cancel_futures=True)
+        for p in procs.values():
+            p.join(timeout=10)
+        return {pid: p.exitcode for pid, p in procs.items()}
+
+    def culprits(
+        self, slots: Sequence[int], codes: Mapping[int, int | None]
+    ) -> set[int]:
+        """Slots run by a worker that died on its own (the pool itself ends the
+        other workers of a broken pool with SIGTERM)."""
+        dead = {pid for pid, c in codes.items() if c not in (None, 0, -signal.SIGTERM)}
+        n = len(self._slots)
+        return {s for s in slots if 0 <= s < n and self._slots[s] in dead}
 
     def restart(self) -> None:
-        """Replace the broken pool."""
-        self.pool.shutdown(wait=False, cancel_futures=True)
+        """Start a fresh pool."""
         self._start()
 
-    def close(self) -> None:
-        """Shut the pool down."""
-        self.pool.shutdown(wait=True, cancel_futures=True)
+    def close(self, abort: bool = False) -> None:
+        """Shut the pool down; ``abort`` kills the workers first."""
+        if not abort:
+            self.pool.shutdown(wait=True, cancel_futures=True)
+            return
+        procs = self._processes()
+        for p in procs.values():
+            with contextlib.suppress(Exception):
+                p.kill()
+        self.pool.shutdown(wait=False, cancel_futures=True)
+        for p in procs.values():
+            with contextlib.suppress(Exception):
+                p.join(timeout=5)
+
+
+def _stop_scheduler_http(dask_scheduler: Any = None) -> None:
+    """Close the HTTP server of a LocalCluster's scheduler (runs on its loop)."""
+    server = getattr(dask_scheduler, "http_server", None)
+    if server is not None:
+        server.stop()
 
 
 class DaskBackend(Backend):
-    """A Dask distributed client (existing scheduler or a LocalCluster)."""
+    """A Dask distributed client (existing scheduler or a LocalCluster).
+
+    The LocalCluster listens on 127.0.0.1 only and runs no HTTP server at
+    all: ``dashboard_address=None`` alone still serves ``/info`` and
+    ``/eventstream`` on port 8787, so the HTTP routes are emptied and the
+    servers of the scheduler and of every worker closed.
+    """
 
     name = "dask"
 
@@ -264,24 +347,38 @@ class DaskBackend(Backend):
     ) -> None:
         import logging
 
+        import dask
         from distributed import Client, LocalCluster
 
         self.cluster = None
         if scheduler is not None:
             self.client = Client(scheduler, timeout="30s")
         else:
-            self.cluster = LocalCluster(
-                n_workers=n_local,
-                threads_per_worker=1,
-                processes=True,
-                dashboard_address=None,
-                silence_logs=logging.ERROR,
-            )
-            self.client = Client(self.cluster)
+            quiet = {
+                "distributed.scheduler.http.routes": [],
+                "distributed.worker.http.routes": [],
+            }
+            with dask.config.set(quiet):
+                self.cluster = LocalCluster(
+                    n_workers=n_local,
+                    threads_per_worker=1,
+                    processes=True,
+                    host="127.0.0.1",
+                    dashboard_address=None,
+                    worker_dashboard_address=None,
+                    silence_logs=logging.CRITICAL,
+                )
+                self.client = Client(self.cluster)
+                self.client.run_on_scheduler(_stop_scheduler_http)
+                from piezoflag.sweeps.dask_guard import WorkerGuard
+
+                self.client.register_plugin(WorkerGuard())
         self.n_workers = max(1, len(self.client.scheduler_info().get("workers", {})))
         self._token = uuid.uuid4().hex[:8]
 
-    def submit(self, fn: Callable[..., Any], args: tuple[Any, ...], key: str) -> Any:
+    def submit(
+        self, fn: Callable[..., Any], args: tuple[Any, ...], key: str, slot: int = -1
+    ) -> Any:
         """``client.submit`` with a unique key (points are not cached by Dask)."""
         return self.client.submit(
             fn, *args, key=f"piezoflag-{self._token}-{key}", pure=False, retries=2
@@ -293,11 +390,43 @@ class DaskBackend(Backend):
 
         return list(wait(list(pending), return_when="FIRST_COMPLETED").done)
 
-    def close(self) -> None:
+    def close(self, abort: bool = False) -> None:
         """Close the client (and the LocalCluster we started)."""
-        self.client.close()
+        with contextlib.suppress(Exception):
+            self.client.close()
         if self.cluster is not None:
             self.cluster.close()
+
+
+def check_backend_options(
+    *,
+    scheduler: str | None = None,
+    dask_local: int | None = None,
+    workers: int | None = None,
+) -> None:
+    """Validate the backend options of :func:`make_backend` (no side effect).
+
+    Raises
+    ------
+    ValueError
+        More than one option, a malformed address, a count below 1.
+    """
+    given = [x is not None for x in (scheduler, dask_local, workers)]
+    if sum(given) > 1:
+        raise ValueError(
+            "give at most one of scheduler, dask_local and workers (got "
+            f"scheduler={scheduler!r}, dask_local={dask_local!r}, workers={workers!r})."
+        )
+    if scheduler is not None and (
+        not isinstance(scheduler, str) or "://" not in scheduler
+    ):
+        raise ValueError(
+            f"scheduler must be an address like tcp://127.0.0.1:8786 (got "
+            f"scheduler={scheduler!r})."
+        )
+    for name, v in (("dask_local", dask_local), ("workers", workers)):
+        if v is not None and (isinstance(v, bool) or not isinstance(v, int) or v < 1):
+            raise ValueError(f"{name} must be an integer >= 1 (got {name}={v!r}).")
 
 
 def make_backend(
@@ -306,6 +435,7 @@ def make_backend(
     dask_local: int | None = None,
     workers: int | None = None,
     n_tasks: int | None = None,
+    n_slots: int = 0,
 ) -> Backend:
     """Choose the backend from the user's options.
 
@@ -321,6 +451,8 @@ def make_backend(
     n_tasks
         Upper bound on useful parallelism (number of chains); the local pool
         is never larger.
+    n_slots
+        Number of points of the sweep (the local pool's per-point slots).
 
     Returns
     -------
@@ -331,28 +463,15 @@ def make_backend(
     >>> make_backend(workers=1).name
     'serial'
     """
-    given = [x is not None for x in (scheduler, dask_local, workers)]
-    if sum(given) > 1:
-        raise ValueError(
-            "give at most one of scheduler, dask_local and workers (got "
-            f"scheduler={scheduler!r}, dask_local={dask_local!r}, workers={workers!r})."
-        )
+    check_backend_options(scheduler=scheduler, dask_local=dask_local, workers=workers)
     if scheduler is not None:
-        if not isinstance(scheduler, str) or "://" not in scheduler:
-            raise ValueError(
-                f"scheduler must be an address like tcp://127.0.0.1:8786 (got "
-                f"scheduler={scheduler!r})."
-            )
         return DaskBackend(scheduler=scheduler)
-    for name, v in (("dask_local", dask_local), ("workers", workers)):
-        if v is not None and (isinstance(v, bool) or not isinstance(v, int) or v < 1):
-            raise ValueError(f"{name} must be an integer >= 1 (got {name}={v!r}).")
     if dask_local is not None:
         return DaskBackend(n_local=dask_local)
     n = workers if workers is not None else (os.cpu_count() or 1)
     if n_tasks is not None:
         n = max(1, min(n, n_tasks))
-    return SerialBackend() if n == 1 else ProcessBackend(n)
+    return SerialBackend() if n == 1 else ProcessBackend(n, n_slots)
 
 
 # ---------------------------------------------------------------------------

@@ -45,26 +45,38 @@ from piezoflag.circuits.electrode import ElectrodePair
 from piezoflag.model.layout import StateLayout
 from piezoflag.params.flag import FlagParams
 from piezoflag.params.options import SolverOptions
+from piezoflag.sweeps.driver import (
+    DEFAULT_MAX_RETRIES,
+    SweepIncomplete,
+    check_retries,
+    drive,
+)
+from piezoflag.sweeps.driver import next_x0 as _next_x0
 from piezoflag.sweeps.executors import (
-    Progress,
-    error_record,
+    check_backend_options,
     is_failed,
     make_backend,
     run_point,
 )
 from piezoflag.sweeps.spec import SweepSpec, apply_point, parse_sweep, validate_points
 from piezoflag.sweeps.store import (
-    FAILED_STATUSES,
     STATUS_NAMES,
     STORE_FORMAT,
+    StoreDamagedError,
     SweepStore,
     open_store,
 )
 
-__all__ = ["OptimumResult", "open_store", "optimize", "sweep"]
+__all__ = [
+    "OptimumResult",
+    "StoreDamagedError",
+    "SweepIncomplete",
+    "open_store",
+    "optimize",
+    "sweep",
+]
 
 CaseLike = Case | str | os.PathLike[str] | tuple[Any, ...]
-_MAX_POOL_RESTARTS = 3
 
 
 # ---------------------------------------------------------------------------
@@ -152,20 +164,6 @@ def _n_state(flag: FlagParams, n_pairs: int, spec: SweepSpec) -> int:
     return StateLayout(n, n_pairs).n_state
 
 
-def _next_x0(spec: SweepSpec, rec: Mapping[str, Any]) -> np.ndarray | None:
-    """Continuation rule, the same for live and stored predecessors."""
-    x = rec.get("x_end")
-    if (
-        not spec.uses_continuation
-        or x is None
-        or not rec["fluttering"]
-        or rec["blew_up"]
-        or not np.all(np.isfinite(x))
-    ):
-        return None
-    return np.asarray(x, dtype=np.float64)
-
-
 # ---------------------------------------------------------------------------
 # Driver
 # ---------------------------------------------------------------------------
@@ -185,8 +183,17 @@ def _run(
     progress: bool,
     where: str,
     label: str = "sweep",
+    max_retries: int = DEFAULT_MAX_RETRIES,
 ) -> SweepStore:
+    """Open (or create) the store and compute its missing points.
+
+    The backend is started only when there is something to compute, and is
+    torn down at once (workers killed) on an exception or Ctrl-C.
+    """
+    max_retries = check_retries(max_retries)
     validate_points(flag, pairs, solver, spec, where)
+    # check the backend options before touching the store
+    check_backend_options(scheduler=scheduler, dask_local=dask_local, workers=workers)
     st = SweepStore(
         store,
         spec=spec,
@@ -196,111 +203,28 @@ def _run(
         overwrite=overwrite,
     )
     try:
-        _drive(
+        drive(
             st,
-            flag,
-            pairs,
-            solver,
+            (flag, pairs, solver),
             spec,
-            scheduler=scheduler,
-            dask_local=dask_local,
-            workers=workers,
+            make=functools.partial(
+                _backend,
+                scheduler=scheduler,
+                dask_local=dask_local,
+                workers=workers,
+                n_slots=spec.n_points,
+            ),
             progress=progress,
             label=label,
+            max_retries=max_retries,
         )
     finally:
         st.release()
     return st
 
 
-def _drive(
-    st: SweepStore,
-    flag: FlagParams,
-    pairs: tuple[ElectrodePair, ...],
-    solver: SolverOptions,
-    spec: SweepSpec,
-    *,
-    scheduler: str | None,
-    dask_local: int | None,
-    workers: int | None,
-    progress: bool,
-    label: str,
-) -> None:
-    """Compute the missing points of ``st``, chain by chain (see :func:`_run`)."""
-    todo = []
-    for chain in spec.chains():
-        rest = [k for k, idx in enumerate(chain) if not st.done[idx]]
-        if rest:
-            todo.append((chain, rest))
-    n_done = int(st.done.sum())
-    failed_codes = [STATUS_NAMES.index(n) for n in FAILED_STATUSES]
-    n_failed = int(np.isin(st.mem["status"][st.done], failed_codes).sum())
-    if not todo:
-        return
-    run_id = st.begin_run()
-    backend = make_backend(
-        scheduler=scheduler, dask_local=dask_local, workers=workers, n_tasks=len(todo)
-    )
-    pending: dict[Any, tuple[int, int, tuple[Any, ...]]] = {}
-    shape = spec.shape
-
-    def submit(c: int, pos: int, x0: np.ndarray | None) -> None:
-        chain = todo[c][0]
-        idx = chain[pos]
-        f, p, s = apply_point(flag, pairs, solver, spec, spec.point(idx))
-        args = (f, p, s, x0)
-        key = str(int(np.ravel_multi_index(idx, shape)))
-        pending[backend.submit(run_point, args, key)] = (c, pos, args)
-
-    restarts = 0
-
-    def recover(lost: list[tuple[int, int, tuple[Any, ...]]]) -> None:
-        # the local pool lost a worker: rebuild it, resubmit every lost point
-        nonlocal restarts
-        restarts += 1
-        lost = lost + list(pending.values())
-        pending.clear()
-        backend.restart()
-        for c2, pos2, args2 in sorted(lost, key=lambda t: t[:2]):
-            submit(c2, pos2, args2[3])
-
-    with (
-        backend,
-        Progress(
-            spec.n_points, done=n_done, failed=n_failed, enabled=progress, label=label
-        ) as bar,
-    ):
-        for c, (chain, rest) in enumerate(todo):
-            k = rest[0]
-            x0 = _next_x0(spec, st.record(chain[k - 1])) if k > 0 else None
-            submit(c, k, x0)
-        while pending:
-            finished = backend.wait_first(pending)
-            for h in sorted(finished, key=lambda h: pending[h][:2]):
-                c, pos, args = pending.pop(h)
-                chain = todo[c][0]
-                try:
-                    rec = backend.result(h)
-                except Exception as exc:
-                    if backend.recoverable(exc) and restarts < _MAX_POOL_RESTARTS:
-                        recover([(c, pos, args)])
-                        break
-                    rec = error_record(len(pairs), f"{type(exc).__name__}: {exc}")
-                st.write_point(chain[pos], rec, run_id)
-                bar.advance(is_failed(rec))
-                if pos + 1 < len(chain):
-                    x0 = _next_x0(spec, rec)
-                    try:
-                        submit(c, pos + 1, x0)
-                    except Exception as exc:
-                        if (
-                            not backend.recoverable(exc)
-                            or restarts >= _MAX_POOL_RESTARTS
-                        ):
-                            raise
-                        recover([(c, pos + 1, (*args[:3], x0))])
-                        break
-    st.consolidate()
+def _backend(n_tasks: int, **kw: Any) -> Any:
+    return make_backend(n_tasks=n_tasks, **kw)
 
 
 def sweep(
@@ -313,6 +237,8 @@ def sweep(
     progress: bool = True,
     overwrite: bool = False,
     solver: SolverOptions | None = None,
+    max_points: int | None = None,
+    max_retries: int = DEFAULT_MAX_RETRIES,
     **axes: Any,
 ) -> xr.Dataset:
     """Run a parameter sweep of limit cycles.
@@ -336,9 +262,17 @@ def sweep(
     progress
         Show a progress bar (stderr) with ETA, points done and failed.
     overwrite
-        Replace an existing store made with other settings.
+        Replace an existing store that cannot be resumed (made with other
+        settings, or whose metadata was edited or lost).
     solver
         Solver options (default: the case's).
+    max_points
+        Largest grid accepted (default: the ``[sweep]`` table's
+        ``max_points``, else 1e6).
+    max_retries
+        Times a point whose worker died is submitted again before it is
+        given up (left not done; :class:`SweepIncomplete` is raised at the
+        end).
     **axes
         Sweep axes, added to (and overriding) the case's ``[sweep]`` table:
         ``beta=[...]``, ``beta={"logspace": [0.1, 10, 25]}``,
@@ -353,7 +287,16 @@ def sweep(
     Raises
     ------
     ValueError, TypeError
-        Malformed sweep, out-of-range values, incompatible store.
+        Malformed sweep, out-of-range values, too many points, incompatible
+        or read-only store, another process writing the store.
+    StoreDamagedError
+        The store's fingerprint was edited, or its finished points belong to
+        another fingerprint (a ``ValueError``; ``overwrite=True`` replaces
+        it). Damaged points are not an error: they are computed again, with
+        a :class:`~piezoflag.sweeps.store.StoreRepairWarning`.
+    SweepIncomplete
+        Some points were lost with their workers more than ``max_retries``
+        times; everything else is stored, and a rerun retries them.
 
     Examples
     --------
@@ -368,7 +311,7 @@ def sweep(
     """
     flag, pairs, opts, table, where = _base(case, solver)
     table.update(axes)
-    spec = parse_sweep(table, n_pairs=len(pairs), where=where)
+    spec = parse_sweep(table, n_pairs=len(pairs), where=where, max_points=max_points)
     st = _run(
         flag,
         pairs,
@@ -381,6 +324,7 @@ def sweep(
         workers=workers,
         progress=progress,
         where=where,
+        max_retries=max_retries,
     )
     return st.dataset()
 
@@ -626,6 +570,7 @@ def optimize(
     workers: int | None = None,
     progress: bool = True,
     solver: SolverOptions | None = None,
+    max_retries: int = DEFAULT_MAX_RETRIES,
 ) -> OptimumResult:
     """Maximise the efficiency η over one parameter.
 
@@ -654,7 +599,7 @@ def optimize(
         positive and span a factor 10 or more).
     xtol
         Absolute tolerance of the search variable (log x or x).
-    store, overwrite, scheduler, dask_local, workers, progress, solver
+    store, overwrite, scheduler, dask_local, workers, progress, solver, max_retries
         As in :func:`sweep`.
 
     Returns
@@ -679,7 +624,6 @@ def optimize(
     probe = parse_sweep({over: [1.0]}, n_pairs=len(pairs), where=where)
     axis = probe.axes[0]
     lo, hi, scale = _optimize_bounds(where, over, axis, bounds, n_seed, scale, xtol)
-
     fwd, inv = (math.log, math.exp) if scale == "log" else (_same, _same)
     grid = (
         np.geomspace(lo, hi, n_seed) if scale == "log" else np.linspace(lo, hi, n_seed)
@@ -701,6 +645,7 @@ def optimize(
         progress=progress,
         where=where,
         label=f"seed {axis.name}",
+        max_retries=max_retries,
     )
     key = {
         "over": axis.name,

@@ -11,6 +11,7 @@ keyword of :func:`piezoflag.sweep.sweep`) is one axis::
     zip = [["beta", "q_i"]]                     # optional: axes sharing one dim
     chain_length = 8                            # optional (default 8)
     continuation = true                         # optional (default true)
+    max_points = 1000000                        # optional (default 1e6)
 
 ``logspace`` takes the **endpoints** (not log10 exponents):
 ``{logspace = [0.1, 10, 25]}`` runs from β = 0.1 to β = 10.
@@ -56,6 +57,7 @@ from piezoflag.params.options import SolverOptions
 
 __all__ = [
     "DEFAULT_CHAIN_LENGTH",
+    "DEFAULT_MAX_POINTS",
     "Axis",
     "SweepSpec",
     "apply_point",
@@ -64,8 +66,11 @@ __all__ = [
 
 #: Default longest chain (points run in sequence with continuation).
 DEFAULT_CHAIN_LENGTH = 8
+#: Default largest grid (``max_points`` in ``[sweep]``, ``--max-points``): a
+#: point costs about 0.5 kB of memory and seconds to minutes of CPU.
+DEFAULT_MAX_POINTS = 1_000_000
 
-_OPTION_KEYS = ("zip", "chain_length", "continuation")
+_OPTION_KEYS = ("zip", "chain_length", "continuation", "max_points")
 _SPEC_KEYS = ("linspace", "logspace", "values")
 _FLAG_FIELDS = tuple(
     f.name for f in dataclasses.fields(FlagParams) if f.init and f.name != "dimensional"
@@ -308,8 +313,18 @@ def _number(name: str, v: Any, where: str) -> float:
     return x
 
 
-def _values(name: str, raw: Any, where: str) -> tuple[Any, ...]:
+def _too_many(where: str, what: str, n: int, cap: int) -> ValueError:
+    return ValueError(
+        f"{where}: {what} gives {n} points, more than max_points = {cap} "
+        f"(valid: 1 to {cap}); sweep fewer points, or raise the limit with "
+        "max_points = N in [sweep] (--max-points N)."
+    )
+
+
+def _values(name: str, raw: Any, where: str, cap: int) -> tuple[Any, ...]:
     if isinstance(raw, np.ndarray):
+        if raw.size > cap:
+            raise _too_many(where, f"{name} ({raw.size} values)", raw.size, cap)
         raw = raw.tolist()
     if isinstance(raw, Mapping):
         if not _is_spec_table(raw) or len(raw) != 1:
@@ -320,7 +335,7 @@ def _values(name: str, raw: Any, where: str) -> tuple[Any, ...]:
             )
         ((kind, arg),) = raw.items()
         if kind == "values":
-            return _values(name, arg, where)
+            return _values(name, arg, where, cap)
         if not isinstance(arg, list | tuple) or len(arg) != 3:
             raise ValueError(
                 f"{where} {name}: {kind} takes [start, stop, n] (got {kind}={arg!r})."
@@ -333,6 +348,8 @@ def _values(name: str, raw: Any, where: str) -> tuple[Any, ...]:
                 f"{where} {name}: {kind} point count must be an integer >= 1 "
                 f"(got n={n!r})."
             )
+        if n > cap:
+            raise _too_many(where, f"{name} = {{{kind} = {list(arg)!r}}}", int(n), cap)
         if kind == "linspace":
             vals = np.linspace(a, b, int(n))
         else:
@@ -350,6 +367,8 @@ def _values(name: str, raw: Any, where: str) -> tuple[Any, ...]:
         )
     if len(raw) == 0:
         raise ValueError(f"{where} {name}: empty list of values; give at least one.")
+    if len(raw) > cap:
+        raise _too_many(where, f"{name} ({len(raw)} values)", len(raw), cap)
     out = []
     for v in raw:
         if isinstance(v, np.generic):
@@ -362,11 +381,42 @@ def _values(name: str, raw: Any, where: str) -> tuple[Any, ...]:
     return tuple(out)
 
 
+def _options(
+    table: dict[str, Any], where: str, max_points: int | None
+) -> tuple[int, bool, int]:
+    """Pop and check ``chain_length``, ``continuation`` and ``max_points``."""
+    chain_length = table.pop("chain_length", DEFAULT_CHAIN_LENGTH)
+    if (
+        isinstance(chain_length, bool)
+        or not isinstance(chain_length, int | np.integer)
+        or chain_length < 1
+    ):
+        raise ValueError(
+            f"{where}: chain_length must be an integer >= 1 (got "
+            f"chain_length={chain_length!r})."
+        )
+    cap = table.pop("max_points", DEFAULT_MAX_POINTS)
+    if max_points is not None:
+        cap = max_points
+    if isinstance(cap, bool) or not isinstance(cap, int | np.integer) or cap < 1:
+        raise ValueError(
+            f"{where}: max_points must be an integer >= 1 (got max_points={cap!r})."
+        )
+    cap = int(cap)
+    continuation = table.pop("continuation", True)
+    if not isinstance(continuation, bool):
+        raise TypeError(
+            f"{where}: continuation must be true or false (got {continuation!r})."
+        )
+    return int(chain_length), continuation, cap
+
+
 def parse_sweep(
     table: Mapping[str, Any],
     *,
     n_pairs: int,
     where: str = "[sweep]",
+    max_points: int | None = None,
 ) -> SweepSpec:
     """Parse a ``[sweep]`` table (or keyword axes) into a :class:`SweepSpec`.
 
@@ -374,11 +424,15 @@ def parse_sweep(
     ----------
     table
         Mapping of parameter names to value specs, plus the options ``zip``,
-        ``chain_length`` and ``continuation`` (module docstring).
+        ``chain_length``, ``continuation`` and ``max_points`` (module
+        docstring).
     n_pairs
         Number of electrode pairs of the case (to resolve bare names).
     where
         Prefix of error messages (file and table).
+    max_points
+        Largest grid accepted; overrides the table's ``max_points`` (default
+        :data:`DEFAULT_MAX_POINTS`). Checked before any value is generated.
 
     Returns
     -------
@@ -388,7 +442,8 @@ def parse_sweep(
     ------
     ValueError, TypeError
         Unknown parameter, empty or repeated values, bad table, zip groups of
-        unequal length. Out-of-range values are caught by :func:`apply_point`.
+        unequal length, more than ``max_points`` points. Out-of-range values
+        are caught by :func:`apply_point`.
 
     Examples
     --------
@@ -404,21 +459,7 @@ def parse_sweep(
     if not isinstance(table, Mapping):
         raise TypeError(f"{where} must be a table (got {type(table).__name__}).")
     table = dict(table)
-    chain_length = table.pop("chain_length", DEFAULT_CHAIN_LENGTH)
-    if (
-        isinstance(chain_length, bool)
-        or not isinstance(chain_length, int | np.integer)
-        or chain_length < 1
-    ):
-        raise ValueError(
-            f"{where}: chain_length must be an integer >= 1 (got "
-            f"chain_length={chain_length!r})."
-        )
-    continuation = table.pop("continuation", True)
-    if not isinstance(continuation, bool):
-        raise TypeError(
-            f"{where}: continuation must be true or false (got {continuation!r})."
-        )
+    chain_length, continuation, cap = _options(table, where, max_points)
     zip_raw = table.get("zip")
     entries: list[tuple[str, Any]] = []
     groups_raw: list[list[str]] = []
@@ -455,7 +496,9 @@ def parse_sweep(
             raise ValueError(f"{where}: parameter {name!r} is swept twice.")
         alias[key] = name
         alias[name] = name
-        axes.append(Axis(name=name, values=_values(name, raw, where), target=target))
+        axes.append(
+            Axis(name=name, values=_values(name, raw, where, cap), target=target)
+        )
     by = {a.name: a for a in axes}
     # dims: zip groups share one dim placed at its first member
     group_of: dict[str, tuple[str, ...]] = {}
@@ -488,10 +531,14 @@ def parse_sweep(
         g = group_of.get(a.name, (a.name,))
         if g not in dims:
             dims.append(g)
+    total = math.prod(by[g[0]].size for g in dims)
+    if total > cap:
+        sizes = " x ".join(f"{g[0]}: {by[g[0]].size}" for g in dims)
+        raise _too_many(where, f"the grid ({sizes})", total, cap)
     return SweepSpec(
         axes=tuple(axes),
         dims=tuple(dims),
-        chain_length=int(chain_length),
+        chain_length=chain_length,
         continuation=continuation,
     )
 

@@ -1,43 +1,61 @@
-"""The sweep store: a resumable, self-describing Zarr (v3) directory.
+"""The sweep store: a resumable, self-describing, verified Zarr (v3) directory.
 
 Layout::
 
     STORE.zarr/
       zarr.json            root attrs["piezoflag"]: the fingerprint (fixed
-                           parameters, solver, sweep, conventions, version)
+                           parameters, solver, sweep, conventions, version),
+                           its SHA-256 ("integrity"), run counter
       <coordinate>/        one array per swept parameter, on its dim
       amplitude/ ...       one array per metric, shape = sweep grid (+ pair)
       x_end/               final state of each point (for continuation)
+      checksum/            two checksums per point (sweeps.integrity)
       done/                True once every array of the point is written
 
-Crash safety. Only the driving process writes, one point at a time, in this
-order: every data array, then ``compute_count``, then ``done``. A storage
-chunk is exactly one chain, and the whole chunk is rewritten from memory at
-each point (no read-modify-write). Zarr's local store writes a chunk to a
-temporary file and renames it into place, so after a SIGKILL each chunk holds
-either its previous or its new content, never a torn mix. A point is
-finished if and only if its ``done`` flag is set, and the flag is written
-after its data, so a kill can only lose the point in flight; a resumed sweep
-recomputes exactly the points whose ``done`` is False. The store is created
-in a temporary directory and renamed into place, so a kill during creation
-leaves no half-made store. (Remote object stores are not supported: the
-rename guarantee is a local-filesystem one.)
+Crash safety. Only the driving process writes (:mod:`piezoflag.sweeps.lock`),
+one point at a time, in this order: every data array (bookkeeping included),
+then ``checksum``, then ``done``. A storage chunk is exactly one chain, and
+the whole chunk is rewritten from memory at each point (no read-modify-write).
+Zarr's local store writes a chunk to a temporary file and renames it into
+place, so after a SIGKILL each chunk holds either its previous or its new
+content, never a torn mix. A point is finished if and only if its ``done``
+flag is set, and the flag is written after its data, so a kill can only lose
+the points in flight; a resumed sweep recomputes exactly the points whose
+``done`` is False. The store is created in a temporary directory and renamed
+into place, so a kill during creation leaves no half-made store. (Remote
+object stores are not supported: the rename guarantee is a local-filesystem
+one.)
+
+Verification. Opening a store checks the fingerprint's SHA-256 and the
+checksums of every finished point (:mod:`piezoflag.sweeps.integrity`). A
+point whose values fail (a deleted, truncated, emptied or overwritten chunk)
+is reset to not done, so the sweep computes it again (with a
+:class:`StoreRepairWarning`); a lost ``done`` array is rebuilt from the
+checksums; an edited fingerprint, or finished points that do not belong to
+it, refuse the store (:class:`~piezoflag.sweeps.integrity.StoreDamagedError`)
+unless ``overwrite=True``. :func:`open_store` (and ``piezoflag export``)
+refuses a damaged store; ``piezoflag check`` reports and repairs.
 
 Compatibility. Opening an existing store compares its fingerprint with the
 requested sweep: other fixed parameters, solver options, sweep axes, model
 conventions, store format, or piezoflag major.minor version raise
-``ValueError`` naming the first differences; ``overwrite=True`` replaces the
-store (only if it is a piezoflag store).
+``ValueError`` naming the first differences. ``overwrite=True`` replaces a
+store that cannot be resumed (other settings, edited or lost metadata); a
+directory that is not a piezoflag store is never deleted. A store written
+before checksums existed is accepted: its finished points are checked
+against the invariants of their status, and the first writable open adds
+their checksums.
 """
 
 from __future__ import annotations
 
+import errno
 import json
-import math
 import os
 import shutil
 import warnings
 from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -45,136 +63,79 @@ import numpy as np
 import xarray as xr
 import zarr
 
-from piezoflag.integrate.solution import Status
-from piezoflag.sweeps.spec import Axis, SweepSpec
+from piezoflag.sweeps.integrity import (
+    ScanResult,
+    StoreDamagedError,
+    checked_names,
+    describe_points,
+    fill_checksums,
+    fingerprint_digest,
+    point_checksum,
+    scan,
+)
+from piezoflag.sweeps.lock import StoreLock, lock_path
+from piezoflag.sweeps.schema import (
+    BOOKKEEPING_VARS,
+    BOOL_VARS,
+    DESCRIPTIONS,
+    FAILED_STATUSES,
+    FLOAT_VARS,
+    PAIR_VARS,
+    STATUS_NAMES,
+    STORE_FORMAT,
+    array_specs,
+    coord_ok,
+    diff,
+    jsonable,
+    layout,
+    minor,
+    spec_from_dict,
+    status_table,
+    stored_layout,
+    to_dataset,
+    write_coord,
+)
+from piezoflag.sweeps.spec import SweepSpec
 
 __all__ = [
+    "BOOKKEEPING_VARS",
     "BOOL_VARS",
+    "FAILED_STATUSES",
     "FLOAT_VARS",
     "PAIR_VARS",
     "STATUS_NAMES",
     "STORE_FORMAT",
+    "StoreDamagedError",
+    "StoreRepairWarning",
+    "StoredSweep",
     "SweepStore",
+    "load_store",
     "open_store",
+    "spec_from_dict",
 ]
 
-#: Version of the on-disk layout; bump on any incompatible change.
-STORE_FORMAT = 1
-#: Scalar float metrics (LimitCycle attributes of the same name).
-FLOAT_VARS = (
-    "amplitude",
-    "frequency",
-    "omega",
-    "power",
-    "efficiency",
-    "switch_loss",
-    "power_fluid",
-    "power_drag",
-    "balance_residual",
-    "tip_slope_max",
-    "tip_angle_max",
-    "t_end",
-)
-#: Per-pair float metrics (dim ``pair``).
-PAIR_VARS = (
-    "power_per_pair",
-    "switch_loss_per_pair",
-    "switches_per_period",
-    "inversion",
-)
-#: Flags.
-BOOL_VARS = ("saturated", "valid", "blew_up", "fluttering")
-#: Status codes stored in ``status`` (index = code); -1 = not computed.
-STATUS_NAMES = (*(s.name for s in Status), "ERROR")
-#: Outcomes counted as failures (the sweep records them and carries on).
-FAILED_STATUSES = ("T_MAX", "BLEW_UP", "SINGULAR", "ERROR")
-
-_DESCRIPTIONS = {
-    "amplitude": "peak-to-peak trailing-edge amplitude A [L]",
-    "frequency": "flapping frequency f [U/L]",
-    "omega": "angular frequency 2 pi f [U/L]",
-    "power": "harvested power P_e, switch losses excluded [mu U^3]",
-    "efficiency": "eta = P_e / (1/2 M* A)",
-    "switch_loss": "mean power lost in the switches [mu U^3]",
-    "power_fluid": "mean fluid -> solid power [mu U^3]",
-    "power_drag": "mean drag power [mu U^3]",
-    "balance_residual": "(P_fluid - P_e - switch loss) / P_fluid",
-    "tip_slope_max": "max |y'(1)| over the averaged cycles",
-    "tip_angle_max": "max |theta(1)| over the averaged cycles",
-    "t_end": "simulated time",
-    "n_cycles": "number of detected cycles",
-    "power_per_pair": "harvested power per pair [mu U^3]",
-    "switch_loss_per_pair": "switch loss per pair [mu U^3]",
-    "switches_per_period": "switches per flapping period, per pair",
-    "inversion": "inversion coefficient gamma per pair (NaN: standard load)",
-    "saturated": "the limit cycle converged",
-    "valid": "inside the cubic model's validity range",
-    "blew_up": "the integration blew up",
-    "fluttering": "self-sustained oscillation",
-    "status": "outcome of the point",
-    "done": "the point is computed (bookkeeping)",
-    "compute_count": "times this point was computed (bookkeeping)",
-    "run": "run number that computed the point (bookkeeping)",
-    "compute_time": "wall time of the point [s] (bookkeeping)",
-}
-#: Bookkeeping variables: not results, they differ between runs.
-BOOKKEEPING_VARS = ("done", "compute_count", "run", "compute_time")
+_ERROR = STATUS_NAMES.index("ERROR")
+_DECAYED = STATUS_NAMES.index("DECAYED")
+_READ_ONLY = (errno.EACCES, errno.EPERM, errno.EROFS)
 
 
-def _layout(
-    spec: SweepSpec, n_pairs: int, n_state: int
-) -> dict[str, tuple[Any, Any, tuple[str, ...]]]:
-    """name -> (dtype, fill, extra dims)."""
-    out: dict[str, tuple[Any, Any, tuple[str, ...]]] = {}
-    for v in FLOAT_VARS:
-        out[v] = ("float64", math.nan, ())
-    out["n_cycles"] = ("int32", -1, ())
-    for v in PAIR_VARS:
-        out[v] = ("float64", math.nan, ("pair",))
-    for v in BOOL_VARS:
-        out[v] = ("bool", False, ())
-    out["status"] = ("int8", -1, ())
-    out["done"] = ("bool", False, ())
-    out["compute_count"] = ("int32", 0, ())
-    out["run"] = ("int32", 0, ())
-    out["compute_time"] = ("float64", math.nan, ())
-    out["x_end"] = ("float64", math.nan, ("state",))
-    out["n_state"] = ("int32", 0, ())
-    return out
+class StoreRepairWarning(UserWarning):
+    """Finished points of a store failed verification and are computed again."""
 
 
-def _jsonable(x: Any) -> Any:
-    if isinstance(x, float) and not math.isfinite(x):
-        return None
-    if isinstance(x, dict):
-        return {k: _jsonable(v) for k, v in x.items()}
-    if isinstance(x, list | tuple):
-        return [_jsonable(v) for v in x]
-    return x
+def _why(res: ScanResult) -> str:
+    if not res.problems:
+        if res.checksummed:
+            return "checksum mismatch"
+        return "values that contradict their status; no checksums, an older store"
+    return "; ".join(f"{k}: {v}" for k, v in list(res.problems.items())[:3])
 
 
-def _diff(a: Any, b: Any, path: str = "") -> list[str]:
-    if isinstance(a, dict) and isinstance(b, dict):
-        out = []
-        for k in sorted(set(a) | set(b), key=str):
-            if k not in a or k not in b:
-                out.append(
-                    f"{path}{k}: {a.get(k, '<absent>')!r} (store) vs "
-                    f"{b.get(k, '<absent>')!r} (requested)"
-                )
-            else:
-                out.extend(_diff(a[k], b[k], f"{path}{k}."))
-        return out
-    if isinstance(a, list) and isinstance(b, list) and len(a) == len(b):
-        out = []
-        for i, (x, y) in enumerate(zip(a, b, strict=True)):
-            out.extend(_diff(x, y, f"{path}{i}."))
-        return out
-    return [] if a == b else [f"{path.rstrip('.')}: {a!r} (store) vs {b!r} (requested)"]
-
-
-def _minor(v: str) -> str:
-    return ".".join(str(v).split(".")[:2])
+def points_text(spec: SweepSpec, mask: np.ndarray) -> str:
+    """The parameter values of the points of ``mask`` (the first few)."""
+    names = [g[0] for g in spec.dims]
+    values = [spec.axis_map[n].values for n in names]
+    return describe_points(mask, names, values)
 
 
 class SweepStore:
@@ -192,13 +153,17 @@ class SweepStore:
     n_pairs, n_state
         Number of electrode pairs; largest state size over the sweep.
     overwrite
-        Replace an existing store made with other settings.
+        Replace an existing store that cannot be resumed (made with other
+        settings, or with edited or lost metadata).
 
     Raises
     ------
     ValueError
         An existing store was made with other settings or by an incompatible
-        version, or ``path`` exists and is not a piezoflag store.
+        version, ``path`` exists and is not a piezoflag store, another process
+        writes it, or its lock file is unsafe.
+    StoreDamagedError
+        The store's metadata was edited or lost (without ``overwrite``).
     """
 
     def __init__(
@@ -212,17 +177,19 @@ class SweepStore:
         overwrite: bool = False,
     ) -> None:
         self.spec = spec
-        self.fingerprint = _jsonable(fingerprint)
+        self.fingerprint = jsonable(fingerprint)
         self.n_pairs = n_pairs
         self.n_state = n_state
         self.path = None if path is None else Path(path)
-        self.layout = _layout(spec, n_pairs, n_state)
-        self.mem = {
-            name: np.full(self._full_shape(extra), fill, dtype=dt)
-            for name, (dt, fill, extra) in self.layout.items()
-        }
+        self.layout = layout(spec, n_pairs, n_state)
+        self.specs = array_specs(spec, n_pairs, n_state)
+        self.checked = checked_names(self.layout)
+        self.digest = fingerprint_digest(self.fingerprint)
+        self.mem = self._blank()
         self.group: Any = None
-        self._lock: Path | None = None
+        self.read_only = False
+        self.repaired = 0
+        self._lock: StoreLock | None = None
         if self.path is not None:
             self._acquire_lock()
             try:
@@ -231,49 +198,50 @@ class SweepStore:
                 self.release()
                 raise
 
+    def _blank(self) -> dict[str, np.ndarray]:
+        return {
+            name: np.full(s.shape, s.fill, dtype=s.dtype)
+            for name, s in self.specs.items()
+        }
+
     # -- single writer ------------------------------------------------------
 
     def _acquire_lock(self) -> None:
-        """Refuse a second process writing the same store (``.NAME.lock`` beside it).
+        """Take the writer lock (:class:`~piezoflag.sweeps.lock.StoreLock`).
 
-        A lock left by a process that no longer exists (SIGKILL, crash) is taken
-        over, so an interrupted sweep resumes with no manual step.
+        Where the lock cannot be created (read-only directory) an existing
+        store is opened read-only: it can be read, not written.
         """
-        if self.path is None:
+        p = self.path
+        if p is None:
             return
-        lock = self.path.parent / f".{self.path.name}.lock"
-        lock.parent.mkdir(parents=True, exist_ok=True)
         try:
-            owner = int(lock.read_text().strip() or "0")
-        except (FileNotFoundError, ValueError):
-            owner = 0
-        if owner and owner != os.getpid() and _alive(owner):
+            self._lock = StoreLock(p)
+        except OSError as exc:
+            if exc.errno in _READ_ONLY and p.is_dir():
+                self.read_only = True
+                return
             raise ValueError(
-                f"store {str(self.path)!r} is being written by another piezoflag "
-                f"process (PID {owner}); wait for it to finish, or delete "
-                f"{str(lock)!r} if that process is gone."
-            )
-        lock.write_text(str(os.getpid()))
-        self._lock = lock
+                f"cannot lock store {str(p)!r}: {exc.strerror} "
+                f"({str(lock_path(p))!r}); choose a writable --store path."
+            ) from None
+        if p.is_dir() and not os.access(p, os.W_OK):
+            self.read_only = True
 
     def release(self) -> None:
         """Drop the writer lock (idempotent)."""
-        if self._lock is None:
-            return
-        try:
-            if self._lock.read_text().strip() == str(os.getpid()):
-                self._lock.unlink()
-        except FileNotFoundError:
-            pass
-        self._lock = None
+        if self._lock is not None:
+            self._lock.release()
+            self._lock = None
+
+    def _need_write(self, what: str) -> None:
+        if self.read_only:
+            raise ValueError(
+                f"store {str(self.path)!r} is read-only and {what}; make it "
+                "writable, or copy it to a writable place and use the copy."
+            )
 
     # -- shapes -------------------------------------------------------------
-
-    def _extra_size(self, d: str) -> int:
-        return self.n_pairs if d == "pair" else self.n_state
-
-    def _full_shape(self, extra: tuple[str, ...]) -> tuple[int, ...]:
-        return (*self.spec.shape, *(self._extra_size(d) for d in extra))
 
     def _chunk_region(self, index: Sequence[int]) -> tuple[slice, ...]:
         L = self.spec.chunk_shape[-1]
@@ -287,36 +255,148 @@ class SweepStore:
         p = self.path
         if p is None:
             return
-        if p.exists():
-            stored = _read_fingerprint(p)
-            if stored is None:
+        if not p.exists() and not p.is_symlink():
+            self._create()
+            return
+        if not p.is_dir():
+            raise ValueError(
+                f"store {str(p)!r} exists and is not a directory; choose another "
+                "--store path (it is never deleted)."
+            )
+        stored = _read_fingerprint(p)
+        if stored is None:
+            if not _looks_like_store(p):
                 raise ValueError(
                     f"store {str(p)!r} exists and is not a piezoflag sweep store; "
                     "choose another --store path (it is never deleted)."
                 )
-            problems = self._incompatibility(stored)
-            if problems and not overwrite:
-                raise ValueError(
-                    f"store {str(p)!r} was made with other settings ("
-                    + "; ".join(problems[:4])
-                    + (f"; and {len(problems) - 4} more" if len(problems) > 4 else "")
-                    + "); use --overwrite (overwrite=True) to replace it, or "
-                    "another --store path."
-                )
-            if problems:
-                shutil.rmtree(p)
-            else:
-                self.group = zarr.open_group(str(p), mode="r+")
-                missing = [n for n in self.layout if n not in self.group.array_keys()]
-                if missing:
-                    raise ValueError(
-                        f"store {str(p)!r} is incomplete (missing {missing}); "
-                        "use --overwrite to start it again."
-                    )
-                for name in self.layout:
-                    self.mem[name][...] = self.group[name][...]
-                return
-        self._create()
+            if overwrite:
+                return self._replace()
+            raise StoreDamagedError(
+                f"store {str(p)!r} has lost its metadata (its zarr.json is missing "
+                "or unreadable); use --overwrite (overwrite=True) to start it again."
+            )
+        problems = self._incompatibility(stored)
+        if problems:
+            if overwrite:
+                return self._replace()
+            raise ValueError(
+                f"store {str(p)!r} was made with other settings ("
+                + "; ".join(problems[:4])
+                + (f"; and {len(problems) - 4} more" if len(problems) > 4 else "")
+                + "); use --overwrite (overwrite=True) to replace it, or "
+                "another --store path."
+            )
+        meta = stored.get("integrity")
+        digest = fingerprint_digest(stored)
+        if isinstance(meta, Mapping) and meta.get("fingerprint_sha256") != digest:
+            if overwrite:
+                return self._replace()
+            raise StoreDamagedError(
+                f"store {str(p)!r}: its fingerprint was edited after the store was "
+                "written (its SHA-256 does not match), so its data may belong to "
+                "another case; use --overwrite (overwrite=True) to start it again."
+            )
+        self._resume(digest, isinstance(meta, Mapping), overwrite)
+
+    def _resume(self, digest: str, checksummed: bool, overwrite: bool) -> None:
+        p = self.path
+        assert p is not None
+        self.digest = digest
+        mode = "r" if self.read_only else "r+"
+        self.group = zarr.open_group(str(p), mode=mode, use_consolidated=False)
+        theirs = _statuses(self.group)
+        if STATUS_NAMES[: len(theirs)] != theirs:
+            if overwrite:
+                return self._replace()
+            raise ValueError(
+                f"store {str(p)!r} codes its statuses as {' '.join(theirs)!r}, "
+                f"this version as {' '.join(STATUS_NAMES)!r}; use --overwrite "
+                "(overwrite=True) to start it again, or another --store path."
+            )
+        res = scan(
+            self.group,
+            layout=self.specs,
+            grid=self.spec.shape,
+            digest=digest,
+            checksummed=checksummed,
+            n_status=len(STATUS_NAMES),
+            error_code=_ERROR,
+            decayed_code=_DECAYED,
+        )
+        if res.foreign.any():
+            if overwrite:
+                return self._replace()
+            raise StoreDamagedError(
+                f"store {str(p)!r}: {int(res.foreign.sum())} of its finished points "
+                "were not computed for its fingerprint (it was edited, or the data "
+                "come from another store); use --overwrite (overwrite=True) to "
+                "start it again."
+            )
+        self.mem = res.mem
+        for name, s in self.specs.items():
+            self.mem[name][res.damaged] = s.fill
+        self.mem["done"] = res.done & ~res.damaged
+        self.repaired = int(res.damaged.sum())
+        coords = [a for a in self.spec.axes if not coord_ok(self.group, a)]
+        if (
+            res.problems
+            or res.recovered.any()
+            or self.repaired
+            or coords
+            or not checksummed
+            or theirs != STATUS_NAMES
+        ):
+            if not self.read_only:
+                self._heal(res, checksummed, coords)
+        if self.repaired:
+            warnings.warn(
+                f"store {str(p)!r}: {self.repaired} finished point(s) failed "
+                f"verification ({_why(res)}) and are computed again: "
+                f"{points_text(self.spec, res.damaged)}",
+                StoreRepairWarning,
+                stacklevel=4,
+            )
+
+    def _heal(self, res: ScanResult, checksummed: bool, coords: list[Any]) -> None:
+        """Write back what the scan found: reset damaged points, rebuild lost
+        arrays and ``done`` flags, add checksums to points written before
+        checksums existed, rewrite wrong coordinates."""
+        g, m = self.group, self.mem
+        if not checksummed:
+            fill_checksums(
+                m, self.checked, self.spec.shape, res.unverified, self.digest
+            )
+        keys = set(g.array_keys())
+        chunk = self.spec.chunk_shape
+        dims = self.spec.dim_names
+        for name, s in self.specs.items():
+            a = g[name] if name in keys else None
+            if a is None or tuple(a.shape) != s.shape or a.dtype != np.dtype(s.dtype):
+                self._create_array(g, name, chunk, dims, overwrite=True)
+        g["status"].attrs.update(
+            flag_values=list(range(len(STATUS_NAMES))),
+            flag_meanings=" ".join(STATUS_NAMES),
+        )
+        final = m["done"].copy()
+        g["done"][...] = final & ~res.recovered
+        for name in self.layout:
+            if name != "done":
+                g[name][...] = m[name]
+        g["done"][...] = final
+        for axis in coords:
+            dim = next(grp[0] for grp in self.spec.dims if axis.name in grp)
+            write_coord(g, axis, dim)
+        meta = dict(g.attrs["piezoflag"])
+        old = meta.get("integrity") if checksummed else None
+        legacy = int(old.get("legacy_points", 0)) if isinstance(old, Mapping) else 0
+        meta["integrity"] = {
+            "fingerprint_sha256": self.digest,
+            "checksums": 1,
+            "legacy_points": legacy + int(res.unverified.sum()),
+        }
+        g.attrs["piezoflag"] = meta
+        self.consolidate()
 
     def _incompatibility(self, stored: dict[str, Any]) -> list[str]:
         want = self.fingerprint
@@ -326,49 +406,80 @@ class SweepStore:
                 f"store format {stored.get('format')!r}, this version writes "
                 f"{want['format']!r}"
             )
-        if _minor(stored.get("version", "")) != _minor(want["version"]):
+        if minor(stored.get("version", "")) != minor(want["version"]):
             out.append(
                 f"made by piezoflag {stored.get('version')!r}, this is "
                 f"{want['version']!r} (results may differ between minor versions)"
             )
         for key in ("parameters", "solver", "sweep", "conventions", "n_pairs"):
-            out.extend(f"{key}.{d}" for d in _diff(stored.get(key), want.get(key)))
+            out.extend(f"{key}.{d}" for d in diff(stored.get(key), want.get(key)))
         return out
+
+    def _create_array(
+        self,
+        g: Any,
+        name: str,
+        chunk: tuple[int, ...],
+        dims: tuple[str, ...],
+        overwrite: bool = False,
+    ) -> None:
+        s = self.specs[name]
+        extra = self.layout[name][2]
+        a = g.create_array(
+            name,
+            shape=s.shape,
+            chunks=(*chunk, *s.shape[len(chunk) :]),
+            dtype=s.dtype,
+            fill_value=s.fill,
+            dimension_names=[*dims, *extra],
+            overwrite=overwrite,
+        )
+        attrs: dict[str, Any] = {"description": DESCRIPTIONS.get(name, name)}
+        if name == "status":
+            attrs["flag_values"] = list(range(len(STATUS_NAMES)))
+            attrs["flag_meanings"] = " ".join(STATUS_NAMES)
+        a.attrs.update(attrs)
 
     def _create(self) -> None:
         p = self.path
         if p is None:
             return
+        self._need_write("cannot be created")
         p.parent.mkdir(parents=True, exist_ok=True)
+        for old in p.parent.glob(f".{p.name}.tmp-*"):  # left by killed runs
+            shutil.rmtree(old, ignore_errors=True)
         tmp = p.parent / f".{p.name}.tmp-{os.getpid()}"
-        if tmp.exists():
-            shutil.rmtree(tmp)
         g = zarr.open_group(str(tmp), mode="w")
-        g.attrs["piezoflag"] = {**self.fingerprint, "runs": 0}
+        self.digest = fingerprint_digest(self.fingerprint)
+        g.attrs["piezoflag"] = {
+            **self.fingerprint,
+            "runs": 0,
+            "integrity": {"fingerprint_sha256": self.digest, "checksums": 1},
+        }
         dims = self.spec.dim_names
         by = self.spec.axis_map
         for group in self.spec.dims:
             for name in group:
-                _write_coord(g, by[name], group[0])
-        chunk = self.spec.chunk_shape
-        for name, (dt, fill, extra) in self.layout.items():
-            ex = tuple(self._extra_size(d) for d in extra)
-            a = g.create_array(
-                name,
-                shape=self._full_shape(extra),
-                chunks=(*chunk, *ex),
-                dtype=dt,
-                fill_value=fill,
-                dimension_names=[*dims, *extra],
-            )
-            attrs: dict[str, Any] = {"description": _DESCRIPTIONS.get(name, name)}
-            if name == "status":
-                attrs["flag_values"] = list(range(len(STATUS_NAMES)))
-                attrs["flag_meanings"] = " ".join(STATUS_NAMES)
-            a.attrs.update(attrs)
+                write_coord(g, by[name], group[0])
+        for name in self.layout:
+            self._create_array(g, name, self.spec.chunk_shape, dims)
         os.replace(tmp, p)
-        self.group = zarr.open_group(str(p), mode="r+")
+        self.group = zarr.open_group(str(p), mode="r+", use_consolidated=False)
         self.consolidate()
+
+    def _replace(self) -> None:
+        """``overwrite``: move the old store aside, create a new one, delete it."""
+        p = self.path
+        assert p is not None
+        self._need_write("cannot be replaced")
+        trash = p.parent / f".{p.name}.trash-{os.getpid()}"
+        if trash.exists():
+            shutil.rmtree(trash)
+        os.replace(p, trash)
+        self.mem = self._blank()
+        self.repaired = 0
+        self._create()
+        shutil.rmtree(trash, ignore_errors=True)
 
     # -- runs and points ----------------------------------------------------
 
@@ -376,18 +487,25 @@ class SweepStore:
         """Consolidate the Zarr metadata, so that ``xarray.open_zarr`` opens the
         store without falling back (and warning). Called when a run ends; an
         interrupted run leaves the store readable, unconsolidated."""
-        if self.group is None or self.path is None:
+        if self.group is None or self.path is None or self.read_only:
             return
         with warnings.catch_warnings():
             # zarr 3 marks consolidated metadata as outside its spec; xarray reads it
             warnings.simplefilter("ignore", UserWarning)
             zarr.consolidate_metadata(str(self.path))
 
-    def begin_run(self) -> int:
-        """Count a new run (resume) and return its number (1, 2, ...)."""
+    def begin_run(self, n_todo: int = 0) -> int:
+        """Count a new run (resume) and return its number (1, 2, ...).
+
+        Raises
+        ------
+        ValueError
+            The store is read-only (``n_todo`` points would be written).
+        """
         if self.group is None:
             self._runs = getattr(self, "_runs", 0) + 1
             return self._runs
+        self._need_write(f"{n_todo} point(s) are still to compute")
         meta = dict(self.group.attrs["piezoflag"])
         meta["runs"] = int(meta.get("runs", 0)) + 1
         self.group.attrs["piezoflag"] = meta
@@ -402,7 +520,7 @@ class SweepStore:
     def write_point(
         self, index: Sequence[int], record: Mapping[str, Any], run: int
     ) -> None:
-        """Store one finished point (data first, ``done`` last)."""
+        """Store one finished point (data, then checksum, then ``done``)."""
         idx = tuple(index)
         m = self.mem
         for v in (*FLOAT_VARS, *BOOL_VARS, "n_cycles", "compute_time"):
@@ -411,19 +529,21 @@ class SweepStore:
             m[v][idx] = np.asarray(record[v], dtype=float)
         m["status"][idx] = STATUS_NAMES.index(record["status"])
         x = record.get("x_end")
-        m["x_end"][idx] = math.nan
+        m["x_end"][idx] = np.nan
         n = 0 if x is None else len(x)
         if n:
             m["x_end"][idx][:n] = x
         m["n_state"][idx] = n
         m["run"][idx] = run
         m["compute_count"][idx] += 1
+        flat = int(np.ravel_multi_index(idx, self.spec.shape))
+        m["checksum"][idx] = point_checksum(m, self.checked, idx, flat, self.digest)
         m["done"][idx] = True
         if self.group is None:
             return
         region = self._chunk_region(idx)
-        order = [n for n in self.layout if n not in ("compute_count", "done")]
-        for name in (*order, "compute_count", "done"):
+        order = [n for n in self.layout if n not in ("checksum", "done")]
+        for name in (*order, "checksum", "done"):
             extra = self.layout[name][2]
             full = (*region, *(slice(None) for _ in extra))
             self.group[name][full] = m[name][full]
@@ -448,8 +568,9 @@ class SweepStore:
         """Set an entry of the root metadata (e.g. a cached optimum)."""
         if self.group is None:
             return
+        self._need_write(f"cannot record {key!r}")
         meta = dict(self.group.attrs["piezoflag"])
-        meta[key] = _jsonable(value)
+        meta[key] = jsonable(value)
         self.group.attrs["piezoflag"] = meta
         self.consolidate()
 
@@ -463,94 +584,159 @@ class SweepStore:
 
     def dataset(self) -> xr.Dataset:
         """The sweep as an :class:`xarray.Dataset` (module docs of sweep)."""
-        return _to_dataset(self.spec, self.mem, self.fingerprint, self.n_pairs)
+        return to_dataset(self.spec, self.mem, self.fingerprint, self.n_pairs)
 
 
-def _alive(pid: int) -> bool:
-    """Whether a process with this PID exists."""
+def _statuses(g: Any) -> tuple[str, ...]:
+    """The status table a store's ``status`` array declares (ours if none)."""
     try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:
-        return True
-    return True
-
-
-def _write_coord(g: Any, axis: Axis, dim: str) -> None:
-    vals = np.asarray(axis.values)
-    if vals.dtype.kind in "US":
-        dt: Any = str
-    elif vals.dtype.kind == "b":
-        dt = "bool"
-    elif vals.dtype.kind in "iu":
-        dt = "int64"
-    else:
-        dt = "float64"
-    a = g.create_array(
-        axis.name, shape=vals.shape, chunks=vals.shape, dtype=dt, dimension_names=[dim]
-    )
-    a[...] = vals.astype(str) if dt is str else vals
+        return status_table(g["status"].attrs)
+    except Exception:  # missing or unreadable: the array is rebuilt anyway
+        return STATUS_NAMES
 
 
 def _read_fingerprint(p: Path) -> dict[str, Any] | None:
     try:
-        g = zarr.open_group(str(p), mode="r")
+        g = zarr.open_group(str(p), mode="r", use_consolidated=False)
         meta = g.attrs.get("piezoflag")
-    except Exception:  # not a zarr group at all
+    except Exception:  # not a zarr group at all, or an unreadable zarr.json
         return None
     return dict(meta) if isinstance(meta, Mapping) else None
 
 
-def _to_dataset(
-    spec: SweepSpec, mem: Mapping[str, np.ndarray], fp: Mapping[str, Any], n_pairs: int
-) -> xr.Dataset:
-    dims = spec.dim_names
-    by = spec.axis_map
-    coords: dict[str, Any] = {}
-    for group in spec.dims:
-        for name in group:
-            coords[name] = (group[0], list(by[name].values))
-    coords["pair"] = ("pair", np.arange(n_pairs))
-    data: dict[str, Any] = {}
-    for v in (*FLOAT_VARS, "n_cycles", *BOOL_VARS):
-        data[v] = (dims, mem[v].copy())
-    for v in PAIR_VARS:
-        data[v] = ((*dims, "pair"), mem[v].copy())
-    names = np.array([*STATUS_NAMES, "NOT_COMPUTED"], dtype=object)
-    data["status"] = (dims, names[mem["status"].astype(int)].astype(str))
-    for v in BOOKKEEPING_VARS:
-        data[v] = (dims, mem[v].copy())
-    ds = xr.Dataset(data, coords=coords)
-    for v in ds.data_vars:
-        ds[v].attrs["description"] = _DESCRIPTIONS.get(str(v), str(v))
-    for v in BOOKKEEPING_VARS:
-        ds[v].attrs["bookkeeping"] = 1
-    ds.attrs.update(
-        {
-            "title": "piezoflag sweep",
-            "piezoflag_version": str(fp.get("version")),
-            "store_format": int(fp.get("format", STORE_FORMAT)),
-            "parameters": json.dumps(fp.get("parameters")),
-            "solver": json.dumps(fp.get("solver")),
-            "sweep": json.dumps(fp.get("sweep")),
-            "swept": json.dumps([a.name for a in spec.axes]),
-            "conventions": json.dumps(fp.get("conventions")),
-            "note": "parameters/solver hold the fixed values; swept entries are "
-            "null and given by the coordinates. Bookkeeping variables differ "
-            "between runs; every other variable is reproducible bit for bit.",
-        }
+#: Arrays every piezoflag store has (to recognise one whose zarr.json is lost).
+_MARKERS = ("done", "x_end", "status", "efficiency", "n_state", "compute_count")
+
+
+def _looks_like_store(p: Path) -> bool:
+    """A piezoflag store, even with its root zarr.json lost or damaged."""
+    if _read_fingerprint(p) is not None:
+        return True
+    found = sum((p / n / "zarr.json").is_file() for n in _MARKERS)
+    return found >= 3
+
+
+@dataclass(frozen=True, kw_only=True, slots=True)
+class StoredSweep:
+    """A store read and verified without the case that made it.
+
+    Attributes
+    ----------
+    path : pathlib.Path
+        The store.
+    fingerprint : dict
+        Its root metadata.
+    fingerprint_ok : bool or None
+        The fingerprint matches its SHA-256 (``None``: no SHA-256 recorded,
+        a store written before checksums existed).
+    spec : SweepSpec
+        The sweep.
+    n_pairs, n_state : int
+        Extra dims.
+    scan : ScanResult
+        Values and verification (:func:`piezoflag.sweeps.integrity.scan`).
+    extra_arrays : tuple of str
+        Arrays the layout does not know (never read).
+    bad_coords : tuple of str
+        Coordinate arrays missing or with other values than the sweep's.
+    statuses : tuple of str
+        The store's status names by code.
+    """
+
+    path: Path
+    fingerprint: dict[str, Any]
+    fingerprint_ok: bool | None
+    spec: SweepSpec
+    n_pairs: int
+    n_state: int
+    scan: ScanResult
+    extra_arrays: tuple[str, ...]
+    bad_coords: tuple[str, ...]
+    statuses: tuple[str, ...] = STATUS_NAMES
+
+
+def load_store(
+    path: str | os.PathLike[str], *, max_points: int | None = None
+) -> StoredSweep:
+    """Read and verify a store from its own metadata (no case needed).
+
+    Raises
+    ------
+    FileNotFoundError
+        ``path`` does not exist.
+    ValueError
+        It is not a piezoflag store, or its grid exceeds ``max_points``.
+    StoreDamagedError
+        Its metadata is lost or malformed.
+    """
+    p = Path(path)
+    if not p.exists():
+        raise FileNotFoundError(f"store {str(p)!r} does not exist.")
+    fp = _read_fingerprint(p)
+    if fp is None:
+        if _looks_like_store(p):
+            raise StoreDamagedError(
+                f"store {str(p)!r} has lost its metadata (its zarr.json is missing "
+                "or unreadable); rerun the sweep with --overwrite to start again."
+            )
+        raise ValueError(f"{str(p)!r} is not a piezoflag sweep store.")
+    meta = fp.get("integrity")
+    fp_ok = (
+        meta.get("fingerprint_sha256") == fingerprint_digest(fp)
+        if isinstance(meta, Mapping)
+        else None
     )
-    return ds
+    try:
+        spec, n_pairs, (lo, hi) = stored_layout(fp, max_points)
+    except ValueError as exc:
+        cls = ValueError if "max_points" in str(exc) else StoreDamagedError
+        raise cls(f"cannot read store {str(p)!r}: {exc}.") from None
+    g = zarr.open_group(str(p), mode="r", use_consolidated=False)
+    keys = set(g.array_keys())
+    n_state = lo
+    if "x_end" in keys and lo <= int(g["x_end"].shape[-1]) <= hi:
+        n_state = int(g["x_end"].shape[-1])
+    specs = array_specs(spec, n_pairs, n_state)
+    statuses = _statuses(g)
+    res = scan(
+        g,
+        layout=specs,
+        grid=spec.shape,
+        digest=fingerprint_digest(fp),
+        checksummed=isinstance(meta, Mapping),
+        n_status=len(statuses),
+        error_code=statuses.index("ERROR") if "ERROR" in statuses else -2,
+        decayed_code=statuses.index("DECAYED") if "DECAYED" in statuses else -2,
+    )
+    coords = {a.name for a in spec.axes}
+    return StoredSweep(
+        path=p,
+        fingerprint=fp,
+        fingerprint_ok=fp_ok,
+        spec=spec,
+        n_pairs=n_pairs,
+        n_state=n_state,
+        scan=res,
+        extra_arrays=tuple(sorted(keys - set(specs) - coords)),
+        bad_coords=tuple(a.name for a in spec.axes if not coord_ok(g, a)),
+        statuses=statuses,
+    )
 
 
-def open_store(path: str | os.PathLike[str]) -> xr.Dataset:
+def open_store(
+    path: str | os.PathLike[str], *, max_points: int | None = None
+) -> xr.Dataset:
     """Read a sweep store (finished or not) as an :class:`xarray.Dataset`.
+
+    Every finished point is verified first (checksums, or status invariants
+    for a store written before checksums existed).
 
     Parameters
     ----------
     path
         Store directory written by :func:`piezoflag.sweep.sweep`.
+    max_points
+        Largest grid accepted (default 1e6), a guard against crafted metadata.
 
     Returns
     -------
@@ -564,32 +750,35 @@ def open_store(path: str | os.PathLike[str]) -> xr.Dataset:
         If ``path`` does not exist.
     ValueError
         If it is not a piezoflag sweep store.
+    StoreDamagedError
+        If it fails verification (``piezoflag check`` says where; ``piezoflag
+        check --repair --case CASE`` recomputes the damaged points).
     """
-    p = Path(path)
-    if not p.exists():
-        raise FileNotFoundError(f"store {str(p)!r} does not exist.")
-    fp = _read_fingerprint(p)
-    if fp is None:
-        raise ValueError(f"{str(p)!r} is not a piezoflag sweep store.")
-    spec = spec_from_dict(fp["sweep"])
-    g = zarr.open_group(str(p), mode="r")
-    mem = {name: np.asarray(g[name][...]) for name in g.array_keys()}
-    n_pairs = int(fp.get("n_pairs", mem["power_per_pair"].shape[-1]))
-    ds = _to_dataset(spec, mem, fp, n_pairs)
-    if fp.get("optimum") is not None:
-        ds.attrs["optimum"] = json.dumps(fp["optimum"])
+    s = load_store(path, max_points=max_points)
+    res = s.scan
+    where = str(s.path)
+    if s.fingerprint_ok is False:
+        raise StoreDamagedError(
+            f"store {where!r}: its fingerprint was edited after the store was "
+            f"written (its SHA-256 does not match); `piezoflag check {where}` "
+            "for details."
+        )
+    if res.foreign.any():
+        raise StoreDamagedError(
+            f"store {where!r}: {int(res.foreign.sum())} of its finished points were "
+            "not computed for its fingerprint (it was edited, or the data come from "
+            f"another store); `piezoflag check {where}` for details."
+        )
+    if res.damaged.any():
+        raise StoreDamagedError(
+            f"store {where!r} is damaged: {int(res.damaged.sum())} of its "
+            f"{int(res.done.sum())} finished points fail verification "
+            f"({_why(res)}); `piezoflag check {where}` reports the damage and "
+            f"`piezoflag check {where} --repair --case CASE.toml` recomputes it."
+        )
+    mem = dict(res.mem)
+    mem["done"] = res.done
+    ds = to_dataset(s.spec, mem, s.fingerprint, s.n_pairs, s.statuses)
+    if s.fingerprint.get("optimum") is not None:
+        ds.attrs["optimum"] = json.dumps(s.fingerprint["optimum"])
     return ds
-
-
-def spec_from_dict(d: Mapping[str, Any]) -> SweepSpec:
-    """Inverse of :meth:`SweepSpec.to_dict`."""
-    axes = tuple(
-        Axis(name=a["name"], values=tuple(a["values"]), target=tuple(a["target"]))
-        for a in d["axes"]
-    )
-    return SweepSpec(
-        axes=axes,
-        dims=tuple(tuple(g) for g in d["dims"]),
-        chain_length=int(d["chain_length"]),
-        continuation=bool(d["continuation"]),
-    )
