@@ -251,6 +251,7 @@ def run_sweep(args: argparse.Namespace) -> int:
 
 def _sweep_and_report(args: argparse.Namespace, case: Any, store: Path) -> int:
     from piezoflag.sweeps.run import sweep
+    from piezoflag.sweeps.schema import FAILED_STATUSES
 
     t0 = time.perf_counter()
     ds = sweep(
@@ -267,7 +268,9 @@ def _sweep_and_report(args: argparse.Namespace, case: Any, store: Path) -> int:
     wall = time.perf_counter() - t0
     runs = int(ds.run.max())
     now = int((ds.run == runs).sum()) if runs else 0
-    failed = int(ds.status.isin(["T_MAX", "BLEW_UP", "SINGULAR", "ERROR"]).sum())
+    failed_mask = ds.status.isin(list(FAILED_STATUSES))
+    failed = int(failed_mask.sum())
+    n_points = int(ds.done.size)
     rows = [
         ("store", str(store)),
         ("grid", " x ".join(f"{d}: {n}" for d, n in ds.sizes.items() if d != "pair")),
@@ -282,7 +285,17 @@ def _sweep_and_report(args: argparse.Namespace, case: Any, store: Path) -> int:
             + (f" ({now / wall:.2f} points/s)" if now and wall > 0 else ""),
         ),
     ]
-    eta = ds.efficiency.where(ds.fluttering)
+    # the best efficiency among valid, fluttering points only
+    eta = ds.efficiency.where(ds.fluttering & ds.valid & ~failed_mask)
+    if failed == n_points:
+        _rows(rows)
+        print(
+            f"piezoflag sweep: error: all {n_points} points failed "
+            f"({', '.join(sorted(set(map(str, ds.status.values.ravel()))))}); "
+            "no efficiency to report",
+            file=sys.stderr,
+        )
+        return 3
     if bool(np.isfinite(eta).any()):
         best = eta.argmax(...)
         where = ", ".join(
