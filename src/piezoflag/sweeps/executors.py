@@ -352,7 +352,7 @@ class DaskBackend(Backend):
 
         self.cluster = None
         if scheduler is not None:
-            self.client = Client(scheduler, timeout="30s")
+            self.client = Client(scheduler, timeout="5s")
         else:
             quiet = {
                 "distributed.scheduler.http.routes": [],
