@@ -44,7 +44,10 @@ def store(tmp_path_factory) -> Path:
                 "--quiet",
             ]
         )
-    assert rc == 0, err.getvalue()
+    # the tiny case ends at t_max (not saturated): every point "failed", which
+    # the sweep reports with exit 3; the store is complete all the same
+    assert rc in (0, 3), err.getvalue()
+    assert (d / "s.zarr").is_dir()
     return d / "s.zarr"
 
 
