@@ -735,6 +735,41 @@ def test_hard_linked_lock_is_not_written(fast_case, tmp_path, cli):
     assert victim.read_text() == "precious"
 
 
+def test_claim_in_progress_is_respected(fast_case, tmp_path, cli):
+    """The race of the old check-then-write lock, made deterministic: another
+    process has claimed the lock (it holds the flock) but not yet written its
+    PID. The claim is atomic now, so the sweep is refused in one line (before:
+    an empty lock file read as "no owner", and both wrote)."""
+    case, _, _ = fast_case
+    lock = tmp_path / ".s.zarr.lock"
+    code = (
+        "import fcntl, os, time\n"
+        f"fd = os.open({str(lock)!r}, os.O_RDWR | os.O_CREAT)\n"
+        "fcntl.flock(fd, fcntl.LOCK_EX)\n"
+        "print('claimed', flush=True)\n"
+        "time.sleep(60)\n"
+    )
+    holder = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE)
+    try:
+        assert holder.stdout.readline().strip() == b"claimed"
+        argv = [
+            "sweep",
+            case,
+            "--store",
+            tmp_path / "s.zarr",
+            "--workers",
+            "1",
+            "--quiet",
+        ]
+        r = cli(argv)
+        assert r.code == 2 and "being written by another" in one_line(r.err)
+        assert not (tmp_path / "s.zarr").exists()
+    finally:
+        holder.kill()
+        holder.wait()
+    assert cli(argv).code == 0  # the claimant is gone: its lock is taken over
+
+
 @pytest.mark.slow
 def test_concurrent_starts_one_writer(
     fast_case, tmp_path, cli_command, assert_same_dataset

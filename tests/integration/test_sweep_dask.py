@@ -75,6 +75,9 @@ def cluster(tmp_path):
                 "127.0.0.1",
                 "--port",
                 str(port),
+                # --no-dashboard alone still serves HTTP on 0.0.0.0:8787
+                "--dashboard-address",
+                "127.0.0.1:0",
                 "--no-dashboard",
             ],
             stdout=log,
@@ -91,6 +94,8 @@ def cluster(tmp_path):
                     "--nthreads",
                     "1",
                     "--no-nanny",
+                    "--dashboard-address",
+                    "127.0.0.1:0",
                     "--no-dashboard",
                     "--host",
                     "127.0.0.1",

@@ -241,9 +241,11 @@ class _Driver:
             for idx in self.chains[u.chain][u.pos :]
         )
         n = len(self.given_up)
+        k = self.max_retries + 1
+        times = f"{k} time" + ("s" if k > 1 else "")
         return (
             f"{n} point(s) could not be computed: the worker computing "
-            f"point ({where}) died {self.max_retries + 1} times (last: "
+            f"point ({where}) died {times} (last: "
             f"{msg.splitlines()[0] if msg else 'worker lost'})"
             + (f", and {n - 1} other point(s) likewise" if n > 1 else "")
             + f"; {left} point(s) of their chains are left not done "
