@@ -99,16 +99,17 @@ class SSHIRLCCircuit:
 
     def describe(self) -> dict[str, Any]:
         """Parameters beyond α and β, for result files."""
-        return {
-            "q_i": self.q_i,
-            "inversion": self.gamma_inv,
-            "trigger": self.trigger,
-            "switch_delay": self.switch_delay,
-            "lockout": self.lockout,
-            "hysteresis": self.hysteresis,
-            "gamma": self.gamma,
-            "substeps": self.substeps,
-        }
+        # the ideal circuit's description (same keys, same order), plus Γ
+        ideal = SSHICircuit(
+            alpha=self.alpha,
+            beta=self.beta,
+            q_i=self.q_i,
+            trigger=self.trigger,
+            switch_delay=self.switch_delay,
+            lockout=self.lockout,
+            hysteresis=self.hysteresis,
+        )
+        return {**ideal.describe(), "gamma": self.gamma, "substeps": self.substeps}
 
     def normalised_power(self, x: ArrayLike) -> FloatOrArray:
         """Weak-coupling normalised power at the ideal-inversion limit Γ → ∞,
