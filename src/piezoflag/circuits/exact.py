@@ -142,20 +142,45 @@ class ExactPropagator:
         self, mode: int, t0: float, z0: _F, t_lim: float, peak: Peak | None = None
     ) -> Segment:
         """Propagate from ``t0`` in ``mode`` up to ``t_lim``, stopping earlier at
-        the mode's guard return or, with ``peak``, at the first extremum of v
-        the switching law accepts."""
+        the mode's guard return, at the first upward crossing of one of its
+        crossing guards or, with ``peak``, at the first extremum of v the
+        switching law accepts."""
         ms = self.modes[mode]
         lam, p = self._eig[mode]
         z0 = np.asarray(z0, dtype=float)
         s, cmat = self._coefficients(ms, lam, p, t0, z0)
-        h, reason, pk = t_lim - t0, "limit", None
+        h, reason, pk, trans = t_lim - t0, "limit", None, None
         if ms.signal is not None:
             h, reason = self._guard_return(ms, s, cmat, h, t0, z0)
-        elif peak is not None:
+        for k, a in ms.crosses:
+            tau = self._cross(ms, a, s, cmat, h)
+            if tau is not None and (tau < h or reason == "limit"):
+                h, reason, trans = tau, "cross", k
+        if peak is not None:
             found = self._peak(ms, s, cmat, h, t0, peak)
             if found is not None:
-                h, reason, pk = found[0], "peak", found[1:]
-        return self._segment(ms, s, cmat, t0, h, reason, pk)
+                h, reason, pk, trans = found[0], "peak", found[1:], None
+        seg = self._segment(ms, s, cmat, t0, h, reason, pk)
+        seg.trans = trans
+        return seg
+
+    def _cross(self, ms: ModeSystem, a: _F, s: _C, cmat: _C, h: float) -> float | None:
+        """First τ ∈ [0, h] where a·w crosses zero upwards; 0 if it is already
+        ≥ 0 and rising at τ = 0 (docs/circuits.md (1.3)); ``None`` if neither."""
+        if not math.isfinite(h):
+            raise RuntimeError("unbounded segment")  # pragma: no cover
+        sig = _ExpSum(a @ cmat, s)
+        dx = min(self.motion.period / 256, ms.time_scale() / 4)
+        n = int(min(max(64, math.ceil(h / dx)), 20000))
+        grid = np.linspace(0.0, h, n + 1)
+        vals = sig(grid)
+        if vals[0] >= 0.0 and vals[1] > vals[0]:
+            return 0.0
+        up = np.nonzero((vals[:-1] < 0.0) & (vals[1:] >= 0.0))[0]
+        if not up.size:
+            return None
+        i = int(up[0])
+        return _root(sig, float(grid[i]), float(grid[i + 1]), float(vals[i + 1]))
 
     def _guard_return(
         self, ms: ModeSystem, s: _C, cmat: _C, h_lim: float, t0: float, z0: _F

@@ -11,13 +11,24 @@ w = (v, j, g, 1), a circuit in mode m obeys
 * harvested power wᵀ H[m] w and dissipated power wᵀ L[m] w, shape (4, 4);
 * transitions out of a mode, each with a guard, a target mode and a reset
   z⁺ = R (v, j, 1), with the jump's dissipated and harvested energies as
-  quadratic forms z⁻ᵀ J z⁻ of the state before the jump.
+  quadratic forms u⁻ᵀ J u⁻ of u⁻ = (v, j, 1) before the jump.
 
-Two guards exist: ``GUARD_TRIGGER``, an extremum accepted by the one switching
-law of :mod:`piezoflag.circuits.switching` (armed in mode 0 only), and
-``GUARD_RETURN``, the guard signal a·w returning to zero after leaving it
-(the current of a resolved switch). A new circuit is a new module that builds
-a :class:`HybridCircuit`; no integrator changes.
+Three guards exist (docs/model.md (5.16)):
+
+* ``GUARD_TRIGGER``: an extremum accepted by the one switching law of
+  :mod:`piezoflag.circuits.switching`, armed in every mode that has a trigger
+  transition. Its signal a is a *condition*: the first trigger transition of
+  the current mode with a·w ≥ 0 is taken (a = 0: always), so that a jump can
+  depend on the sign of the state (the series SSHI transfers charge to the
+  side its voltage points to, docs/circuits.md (2.6));
+* ``GUARD_RETURN``: the guard signal a·w returning to zero after leaving it
+  (the current of a resolved switch);
+* ``GUARD_CROSS``: a·w crossing zero upwards (a diode starting or stopping to
+  conduct, docs/circuits.md (1.3)); it also fires at once when a·w is already
+  positive and rising at the start of a step (an inconsistent initial state).
+
+A new circuit is a new module that builds a :class:`HybridCircuit`; no
+integrator changes.
 
 The compiled kernels read the automaton from one row of floats per pair
 (:func:`pack`), at the offsets below.
@@ -33,6 +44,7 @@ from numpy.typing import NDArray
 from piezoflag._jit import jit
 
 __all__ = [
+    "GUARD_CROSS",
     "GUARD_RETURN",
     "GUARD_TRIGGER",
     "MAX_MODES",
@@ -53,18 +65,26 @@ FloatArray = NDArray[np.float64]
 
 N_Z = 2  # (v, j)
 N_W = 4  # (v, j, g, 1)
+N_U = 3  # (v, j, 1): what a reset and the jump energies read
 MAX_MODES = 3
-MAX_TRANSITIONS = 4
+MAX_TRANSITIONS = 8
 GUARD_TRIGGER = 1
 GUARD_RETURN = 2
-TRIGGER_CODES = {"theta": 0, "voltage": 1}
+GUARD_CROSS = 3
+#: Trigger source -> what the kernels detect: 0 an extremum of a rotation
+#: signal (the pair's Δθ_p for "pair", θ(L) for "tip": which one is the
+#: model's choice, docs/model.md §5.4), 1 an extremum of v_p.
+TRIGGER_CODES = {"pair": 0, "tip": 0, "voltage": 1}
+#: Old spellings of the trigger sources ("theta", the pair's Δθ_p, before the
+#: tip trigger existed), read as the source they stand for.
+TRIGGER_ALIASES = {"theta": "pair"}
 
 # -- offsets in a packed row ------------------------------------------------
 C_NMODES = 0
 C_KC = 1  # α/U*: the pair's moment on the flag is −(α/U*) v D_p
 C_ELL = 2  # ℓ_p
 C_SWITCHED = 3  # 1 if the switching law arms triggers
-C_TRIG = 4  # trigger source: 0 extrema of Δθ_p, 1 extrema of v_p
+C_TRIG = 4  # trigger source: 0 extrema of a rotation (Δθ_p or θ(L)), 1 of v_p
 C_DELAY = 5
 C_LOCK = 6
 C_HYST = 7
@@ -75,9 +95,9 @@ C_LOSS = C_HARV + MAX_MODES * N_W * N_W
 C_MAXSTEP = C_LOSS + MAX_MODES * N_W * N_W
 C_TRANS = C_MAXSTEP + MAX_MODES
 # transition record: source, target, guard, signal (4), reset (2 x 3),
-# jump loss (2 x 2), jump harvest (2 x 2)
-T_SOURCE, T_TARGET, T_GUARD, T_SIGNAL, T_RESET, T_JLOSS, T_JHARV = 0, 1, 2, 3, 7, 13, 17
-T_LEN = 21
+# jump loss (3 x 3), jump harvest (3 x 3)
+T_SOURCE, T_TARGET, T_GUARD, T_SIGNAL, T_RESET, T_JLOSS, T_JHARV = 0, 1, 2, 3, 7, 13, 22
+T_LEN = 31
 ROW = C_TRANS + MAX_TRANSITIONS * T_LEN
 
 
@@ -88,7 +108,8 @@ class SwitchLaw:
     Parameters
     ----------
     trigger
-        ``"theta"`` (extrema of Δθ_p) or ``"voltage"`` (extrema of v_p).
+        ``"pair"`` (extrema of the pair's Δθ_p), ``"tip"`` (extrema of θ(L),
+        the seed paper's rule) or ``"voltage"`` (extrema of v_p).
     delay
         Detection delay added to each accepted extremum, ≥ 0.
     lockout
@@ -97,10 +118,19 @@ class SwitchLaw:
         Fraction of the last swing a new extremum must exceed, in [0, 1).
     """
 
-    trigger: str = "theta"
+    trigger: str = "pair"
     delay: float = 0.0
     lockout: float = 0.0
     hysteresis: float = 0.5
+
+    def __post_init__(self) -> None:
+        trig = TRIGGER_ALIASES.get(self.trigger, self.trigger)
+        if trig not in TRIGGER_CODES:
+            raise ValueError(
+                f"trigger must be one of {', '.join(map(repr, TRIGGER_CODES))} "
+                f"(got trigger={self.trigger!r})."
+            )
+        object.__setattr__(self, "trigger", trig)
 
 
 @dataclass(frozen=True, kw_only=True, slots=True, eq=False)
@@ -112,13 +142,15 @@ class Transition:
     source, target
         Modes before and after.
     guard
-        ``GUARD_TRIGGER`` or ``GUARD_RETURN``.
+        ``GUARD_TRIGGER``, ``GUARD_RETURN`` or ``GUARD_CROSS``.
     signal
-        a, shape (4,): the guard signal a·w of ``GUARD_RETURN``.
+        a, shape (4,): the guard signal a·w (for ``GUARD_TRIGGER``, the
+        condition a·w ≥ 0; zero: unconditional).
     reset
         R, shape (2, 3): z⁺ = R (v, j, 1).
     jump_loss, jump_harvest
-        J, shape (2, 2): energy dissipated / harvested at the jump, z⁻ᵀ J z⁻.
+        J, shape (3, 3) on u⁻ = (v, j, 1), or (2, 2) on (v, j): energy
+        dissipated / harvested at the jump, u⁻ᵀ J u⁻.
     """
 
     source: int
@@ -128,8 +160,42 @@ class Transition:
     reset: FloatArray = field(
         default_factory=lambda: np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
     )
-    jump_loss: FloatArray = field(default_factory=lambda: np.zeros((N_Z, N_Z)))
-    jump_harvest: FloatArray = field(default_factory=lambda: np.zeros((N_Z, N_Z)))
+    jump_loss: FloatArray = field(default_factory=lambda: np.zeros((N_U, N_U)))
+    jump_harvest: FloatArray = field(default_factory=lambda: np.zeros((N_U, N_U)))
+
+    def __post_init__(self) -> None:
+        # a (2, 2) form on (v, j) is the (3, 3) form with a zero last row/column
+        for name in ("jump_loss", "jump_harvest"):
+            arr = np.asarray(getattr(self, name), dtype=np.float64)
+            if arr.shape == (N_Z, N_Z):
+                full = np.zeros((N_U, N_U))
+                full[:N_Z, :N_Z] = arr
+                arr = full
+            if arr.shape != (N_U, N_U):
+                raise ValueError(
+                    f"{name} must have shape (3, 3) or (2, 2) (got {arr.shape})."
+                )
+            object.__setattr__(self, name, arr)
+        if self.guard not in (GUARD_TRIGGER, GUARD_RETURN, GUARD_CROSS):
+            raise ValueError(
+                f"guard must be GUARD_TRIGGER, GUARD_RETURN or GUARD_CROSS "
+                f"(got guard={self.guard!r})."
+            )
+        sig = np.asarray(self.signal, dtype=np.float64)
+        if sig.shape != (N_W,):
+            raise ValueError(f"signal must have shape (4,) (got {sig.shape}).")
+        if self.guard == GUARD_TRIGGER and sig[2] != 0.0:
+            # the condition is read at the jump, where g is not recomputed
+            raise ValueError(
+                "a trigger transition's condition reads (v, j, 1) only "
+                f"(got signal[2]={sig[2]!r}, must be 0)."
+            )
+        object.__setattr__(self, "signal", sig)
+
+    def energies(self, v: float, j: float) -> tuple[float, float]:
+        """(energy lost, energy harvested) of the jump from (v, j), NumPy."""
+        u = np.array([v, j, 1.0])
+        return float(u @ self.jump_loss @ u), float(u @ self.jump_harvest @ u)
 
 
 @dataclass(frozen=True, kw_only=True, slots=True, eq=False)
@@ -230,8 +296,8 @@ def pack(circuit: HybridCircuit) -> FloatArray:
         row[o + T_GUARD] = tr.guard
         row[o + T_SIGNAL : o + T_SIGNAL + N_W] = tr.signal
         row[o + T_RESET : o + T_RESET + 6] = np.ravel(tr.reset)
-        row[o + T_JLOSS : o + T_JLOSS + 4] = np.ravel(tr.jump_loss)
-        row[o + T_JHARV : o + T_JHARV + 4] = np.ravel(tr.jump_harvest)
+        row[o + T_JLOSS : o + T_JLOSS + 9] = np.ravel(tr.jump_loss)
+        row[o + T_JHARV : o + T_JHARV + 9] = np.ravel(tr.jump_harvest)
     return row
 
 
@@ -274,11 +340,20 @@ def jump(
     r = o + T_RESET
     vn = row[r] * v + row[r + 1] * j + row[r + 2]
     jn = row[r + 3] * v + row[r + 4] * j + row[r + 5]
-    a = o + T_JLOSS
-    loss = row[a] * v * v + (row[a + 1] + row[a + 2]) * v * j + row[a + 3] * j * j
-    b = o + T_JHARV
-    harv = row[b] * v * v + (row[b + 1] + row[b + 2]) * v * j + row[b + 3] * j * j
-    return vn, jn, loss, harv
+    return vn, jn, _form3(row, o + T_JLOSS, v, j), _form3(row, o + T_JHARV, v, j)
+
+
+@jit
+def _form3(row: FloatArray, a: int, v: float, j: float) -> float:  # pragma: no cover
+    """uᵀ J u for the (3, 3) form at offset ``a``, u = (v, j, 1)."""
+    return (
+        row[a] * v * v
+        + (row[a + 1] + row[a + 3]) * v * j
+        + row[a + 4] * j * j
+        + (row[a + 2] + row[a + 6]) * v
+        + (row[a + 5] + row[a + 7]) * j
+        + row[a + 8]
+    )
 
 
 def flow_numpy(

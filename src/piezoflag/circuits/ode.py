@@ -3,8 +3,9 @@
 The active states of the mode (:class:`.propagators.ModeSystem`) are integrated
 with ``solve_ivp`` together with three energy accumulators: harvested wᵀHw,
 input −(α/U*) g v and dissipated wᵀLw, w = (v, j, g, 1). The mode's
-``GUARD_RETURN`` signal is a terminal event; voltage peaks are events on
-dv/dt, offered in time order to the switching law.
+``GUARD_RETURN`` signal and its ``GUARD_CROSS`` signals (direction +1) are
+terminal events; voltage peaks are events on dv/dt, offered in time order to
+the switching law.
 """
 
 from __future__ import annotations
@@ -78,9 +79,7 @@ class OdePropagator:
         w0 = self._w(ms, z0, t0, z0[ms.act])
         ref = float(sig @ w0)
         if ref == 0.0:
-            dt = 1e-7 * max(1.0, abs(t0))
-            gdot = (self.motion.theta_dot(t0 + dt) - self.motion.theta_dot(t0)) / dt
-            ref = float(sig[:2] @ (ms.flow @ w0) + sig[2] * gdot)
+            ref = self._rate(ms, sig, t0, w0)
         event.terminal = True  # type: ignore[attr-defined]
         event.direction = -1 if ref > 0 else 1  # type: ignore[attr-defined]
         return event
@@ -108,8 +107,16 @@ class OdePropagator:
         events: list[Any] = []
         if ms.signal is not None:
             events = [self._return_event(ms, t0, z0)]
-        elif peak is not None:
-            events = self._peak_events(ms, z0)
+        n_ret = len(events)
+        for _k, a in ms.crosses:
+            w0 = self._w(ms, z0, t0, z0[ms.act])
+            if float(a @ w0) >= 0.0 and self._rate(ms, a, t0, w0) > 0.0:
+                # already at or past the threshold and rising: leave at once
+                return self._still(ms, t0, z0, _k)
+            events.append(self._cross_event(ms, z0, a))
+        n_guard = len(events)
+        if peak is not None:
+            events += self._peak_events(ms, z0)
         wd = float(np.max(np.abs(ms.lam.imag))) if ms.lam.size else 0.0
         sol = solve_ivp(
             self._rhs(ms, z0),
@@ -122,18 +129,21 @@ class OdePropagator:
             events=events or None,
             max_step=math.pi / wd / 16 if wd > 0.0 else math.inf,
         )
-        t_end, reason, pk = float(sol.t[-1]), "limit", None
-        if ms.signal is not None and sol.status == 1:
-            reason = "return"
-        elif peak is not None:
+        t_end, reason, pk, trans = float(sol.t[-1]), "limit", None, None
+        if sol.status == 1:
+            for i in range(n_guard):
+                if sol.t_events[i].size and float(sol.t_events[i][0]) == t_end:
+                    reason = "return" if i < n_ret else "cross"
+                    trans = None if i < n_ret else ms.crosses[i - n_ret][0]
+        if peak is not None:
             cands = sorted(
-                [(te, 1.0) for te in sol.t_events[0]]
-                + [(te, -1.0) for te in sol.t_events[1]]
+                [(te, 1.0) for te in sol.t_events[n_guard]]
+                + [(te, -1.0) for te in sol.t_events[n_guard + 1]]
             )
             for te, typ in cands:
                 val = float(sol.sol(te)[0]) if 0 in ms.act else float(z0[0])
-                if te > t0 and peak(float(te), typ, val):
-                    t_end, reason, pk = float(te), "peak", (typ, val)
+                if t0 < te <= t_end and peak(float(te), typ, val):
+                    t_end, reason, pk, trans = float(te), "peak", (typ, val), None
                     break
         y = sol.sol(t_end) if t_end != sol.t[-1] else sol.y[:, -1]
         z_end = z0.copy()
@@ -152,9 +162,47 @@ class OdePropagator:
             t_end=t_end,
             reason=reason,
             peak=pk,
+            trans=trans,
             z_end=z_end,
             e_harv=float(y[n]),
             e_in=float(y[n + 1]),
             e_loss=float(y[n + 2]),
+            sample=sample,
+        )
+
+    def _rate(self, ms: ModeSystem, a: _F, t0: float, w0: _F) -> float:
+        """d(a·w)/dt at t0 (θ̈ of the motion by a forward difference)."""
+        dt = 1e-7 * max(1.0, abs(t0))
+        gdot = (self.motion.theta_dot(t0 + dt) - self.motion.theta_dot(t0)) / dt
+        return float(a[:2] @ (ms.flow @ w0) + a[2] * gdot)
+
+    def _cross_event(self, ms: ModeSystem, z0: _F, a: _F) -> Any:
+        """Terminal event on a·w crossing zero upwards."""
+
+        def event(t: float, y: _F) -> float:
+            return float(a @ self._w(ms, z0, t, y))
+
+        event.terminal = True  # type: ignore[attr-defined]
+        event.direction = 1  # type: ignore[attr-defined]
+        return event
+
+    @staticmethod
+    def _still(ms: ModeSystem, t0: float, z0: _F, k: int) -> Segment:
+        """A segment of zero length that leaves the mode by crossing guard k."""
+
+        def sample(tt: _F) -> tuple[_F, _F]:
+            tt = np.asarray(tt, dtype=float)
+            return np.full_like(tt, z0[0]), np.full_like(tt, z0[1])
+
+        return Segment(
+            t0=t0,
+            t_end=t0,
+            reason="cross",
+            peak=None,
+            trans=k,
+            z_end=z0.copy(),
+            e_harv=0.0,
+            e_in=0.0,
+            e_loss=0.0,
             sample=sample,
         )

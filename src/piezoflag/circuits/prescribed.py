@@ -40,7 +40,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from piezoflag.circuits.exact import ExactPropagator
-from piezoflag.circuits.hybrid import HybridCircuit, Transition
+from piezoflag.circuits.hybrid import TRIGGER_CODES, HybridCircuit, Transition
 from piezoflag.circuits.motion import SampledMotion, SineMotion
 from piezoflag.circuits.ode import OdePropagator
 from piezoflag.circuits.propagators import (
@@ -48,7 +48,7 @@ from piezoflag.circuits.propagators import (
     Segment,
     cycle_boundaries,
     has_second_state,
-    trigger_transition,
+    select_trigger,
 )
 from piezoflag.errors import check_range
 
@@ -242,6 +242,7 @@ def simulate_prescribed(
     method: str = "auto",
     accelerate: bool = True,
     v0: float = 0.0,
+    j0: float = 0.0,
     n_samples: int = 512,
     rtol: float = 1e-12,
     atol: float = 1e-15,
@@ -273,11 +274,13 @@ def simulate_prescribed(
         ``"exact"`` (sine only: closed-form segments), ``"ode"`` (DOP853) or
         ``"auto"`` (exact for a sine).
     accelerate
-        Aitken/Steffensen extrapolation of the boundary voltage for periodic
-        motion (the map is affine for θ triggers); the periodic state is then
-        verified by further plain cycles.
-    v0
-        Initial voltage.
+        Aitken/Steffensen extrapolation of the boundary state for periodic
+        motion (the map is affine for θ triggers, and smooth near its fixed
+        point for a diode bridge, whose slow storage voltage it extrapolates);
+        the periodic state is then verified by further plain cycles.
+    v0, j0
+        Initial state (v, j): voltage, and the second state (the storage
+        voltage of a rectified circuit, a branch current).
     n_samples
         Samples per cycle of the returned time series.
     rtol, atol
@@ -340,6 +343,7 @@ def simulate_prescribed(
     tol = (1e-11 if periodic else 1e-6) if tol is None else tol
     check_range("tol", tol, low=0.0, high=1.0, low_open=True)
     check_range("v0", v0)
+    check_range("j0", j0)
     check_range("rtol", rtol, low=1e-14, high=1e-3)
     check_range("atol", atol, low=0.0, high=1.0, low_open=True)
 
@@ -348,7 +352,7 @@ def simulate_prescribed(
     prop: Any = (
         ExactPropagator(hc, motion) if exact else OdePropagator(hc, motion, rtol, atol)
     )
-    run = _Run(hc, motion, prop, n_avg=n_avg, tol=tol, v0=float(v0))
+    run = _Run(hc, motion, prop, n_avg=n_avg, tol=tol, z0=(float(v0), float(j0)))
     run.loop(n_periods=n_periods, accelerate=accelerate)
     return run.result(n_samples=n_samples, method="exact" if exact else "ode")
 
@@ -365,19 +369,18 @@ class _Run:
         *,
         n_avg: int,
         tol: float,
-        v0: float,
+        z0: tuple[float, float],
     ) -> None:
         self.hc, self.motion, self.prop = hc, motion, prop
         self.n_avg, self.tol = n_avg, tol
         self.periodic = isinstance(motion, SineMotion)
         self.law = LawState(hc.switch)
-        self.k_trig = trigger_transition(hc) if hc.switch is not None else None
-        armed = self.k_trig is not None
-        self.theta_trig = armed and self.law.law.trigger == "theta"
+        armed = hc.switch is not None and any(ms.triggers for ms in prop.modes)
+        self.theta_trig = armed and TRIGGER_CODES[self.law.law.trigger] == 0
         self.volt_trig = armed and not self.theta_trig
         self.t = 0.0 if self.periodic else float(motion.t[0])
         self.t_stop = motion.t_end
-        self.z = np.array([v0, 0.0])
+        self.z = np.array(z0, dtype=float)
         self.mode = 0
         self.e = np.zeros(3)  # cumulative harvested, input, loss
         self.ext = motion.extrema(self.t) if self.theta_trig else iter(())
@@ -395,7 +398,7 @@ class _Run:
         self.closing: tuple[float, float, float] | None = None
         self.snaps: list[tuple[float, float, float, float, float, int]] = []
         self.cycles_segs: list[list[Segment]] = [[]]
-        self.hist_v: list[float] = []
+        self.hist_v: list[_F] = []  # boundary states (v, j)
         self.prev_p: float | None = None
         self.n_good, self.converged, self.n_cycles = 0, False, 0
 
@@ -409,8 +412,7 @@ class _Run:
 
         A forced leave books as lost whatever stored energy its reset drops."""
         z = self.z
-        harv = float(z @ tr.jump_harvest @ z)
-        loss = float(z @ tr.jump_loss @ z)
+        loss, harv = tr.energies(float(z[0]), float(z[1]))
         e_before, v_before = self.stored(), float(z[0])
         self.z = np.asarray(tr.reset @ np.array([z[0], z[1], 1.0]), dtype=float)
         if forced:
@@ -419,23 +421,30 @@ class _Run:
         self.mode = tr.target
         return v_before, loss
 
+    def _armed(self, mode: int) -> bool:
+        """Whether triggers are armed in ``mode`` (it has a trigger transition)."""
+        return self.hc.switch is not None and bool(self.prop.modes[mode].triggers)
+
     def _fire(self) -> None:
-        """The switching law fires: the ``GUARD_TRIGGER`` transition of mode 0."""
-        assert self.k_trig is not None
+        """The switching law fires: the first ``GUARD_TRIGGER`` transition of
+        the current mode whose condition holds (none: nothing happens)."""
         self.law.clear()
+        sel = select_trigger(self.hc, self.mode, self.z)
+        if sel is None:
+            return
+        tr = sel[1]
         e_loss = float(self.e[2])
-        tr = self.hc.transitions[self.k_trig]
         v_before, loss = self._jump(tr)
-        if tr.target == 0:
+        if self.prop.modes[tr.target].ret is None:  # an ideal jump
             self.sw_log.append([self.t, self.t, v_before, float(self.z[0]), loss])
-        else:
+        else:  # a resolved excursion begins
             self.closing = (self.t, v_before, e_loss)
 
     def _leave(self, *, forced: bool) -> None:
         """The mode's ``GUARD_RETURN`` transition (or its forced leave)."""
         k = self.prop.modes[self.mode].ret
         self._jump(self.hc.transitions[k], forced=forced)
-        if self.mode == 0 and self.closing is not None:
+        if self.closing is not None:
             t_c, v_c, e_c = self.closing
             self.sw_log.append([t_c, self.t, v_c, float(self.z[0]), self.e[2] - e_c])
             self.closing = None
@@ -448,31 +457,39 @@ class _Run:
 
     # -- main loop -----------------------------------------------------------
     def _advance(self) -> Segment:
-        if self.mode != 0:
+        if not self._armed(self.mode):
             return self.prop.advance(
                 self.mode, self.t, self.z, min(self.next_b, self.t_stop)
             )
         t_ext = self.next_ext[0] if self.next_ext is not None else math.inf
         t_lim = min(t_ext, self.law.scheduled, self.next_b, self.t_stop)
         peak = self.law.accept if self.volt_trig else None
-        return self.prop.advance(0, self.t, self.z, t_lim, peak)
+        return self.prop.advance(self.mode, self.t, self.z, t_lim, peak)
 
     def _events(self, seg: Segment, mode: int) -> None:
-        """What ends a segment run in ``mode``: a guard return, an accepted
-        voltage peak, a scheduled switch or an extremum of θ."""
+        """What ends a segment run in ``mode``: a guard return or crossing, an
+        accepted voltage peak, a scheduled switch or an extremum of θ."""
         t = self.t
         if seg.reason in ("return", "forced"):
             self._leave(forced=seg.reason == "forced")
+        elif seg.reason == "cross":
+            assert seg.trans is not None
+            self._jump(self.hc.transitions[seg.trans])  # a diode: not a switching
         elif seg.reason == "peak":
             assert seg.peak is not None
             self._extremum(t, *seg.peak)
-        elif mode == 0 and t == self.law.scheduled:
+        elif self._armed(mode) and t == self.law.scheduled:
             self._fire()
-        if mode != 0:  # extrema while out of mode 0 cannot trigger; their values count
+        if not self._armed(mode):
+            # extrema in a mode without triggers cannot trigger; their values count
             while self.next_ext is not None and self.next_ext[0] <= t:
                 self.law.observe(self.next_ext[1])
                 self.next_ext = next(self.ext, None)
-        elif self.mode == 0 and self.next_ext is not None and t == self.next_ext[0]:
+        elif (
+            self._armed(self.mode)
+            and self.next_ext is not None
+            and t == self.next_ext[0]
+        ):
             te, th, typ = self.next_ext
             self.next_ext = next(self.ext, None)
             self.law.observe(th)
@@ -482,8 +499,8 @@ class _Run:
     def loop(self, *, n_periods: int, accelerate: bool) -> None:
         """Run to the periodic regime (sine) or to the end of the record."""
         while True:
-            if self.mode == 0 and self.law.scheduled <= self.t:
-                self._fire()  # a delayed switch that came due out of mode 0
+            if self._armed(self.mode) and self.law.scheduled <= self.t:
+                self._fire()  # a delayed switch that came due while triggers were off
             mode = self.mode
             seg = self._advance()
             self.e += (seg.e_harv, seg.e_in, seg.e_loss)
@@ -504,33 +521,43 @@ class _Run:
         self.cycles_segs.append([])
         del self.cycles_segs[: -(self.n_avg + 1)]
         self.next_b = next(self.b_iter)
-        v, snaps, hist_v = float(self.z[0]), self.snaps, self.hist_v
+        z, snaps, hist_v = self.z.copy(), self.snaps, self.hist_v
+        scale = np.array([self.vscale, max(self.vscale, abs(float(z[1])))])
         if len(snaps) >= 2:
             p_c = (snaps[-1][1] - snaps[-2][1]) / (snaps[-1][0] - snaps[-2][0])
             good = self.prev_p is not None and abs(p_c - self.prev_p) <= tol * max(
                 abs(p_c), 1e-300
             )
             if hist_v:
-                good = good and abs(v - hist_v[-1]) <= tol * self.vscale
+                good = good and bool(np.all(np.abs(z - hist_v[-1]) <= tol * scale))
             else:
                 good = False
             self.n_good = self.n_good + 1 if good else 0
             self.prev_p = p_c
-        hist_v.append(v)
+        hist_v.append(z)
         if not self.periodic:
             return False
         if self.n_good >= max(2, self.n_avg):
             self.converged = True
             return True
         if accelerate and self.mode == 0 and len(hist_v) >= 3 and self.n_good == 0:
-            d1, d2 = hist_v[-2] - hist_v[-3], hist_v[-1] - hist_v[-2]
-            if d2 - d1 != 0.0 and abs(d2) > tol * self.vscale:
-                self.z[0] = hist_v[-1] - d2 * d2 / (d2 - d1)
-                self.hist_v, self.prev_p = [float(self.z[0])], None
-                self.snaps = [
-                    (self.t, e[0], e[1], e[2], self.stored(), len(self.sw_log))
-                ]
+            self._aitken(scale)
         return self.n_cycles >= n_periods
+
+    def _aitken(self, scale: _F) -> None:
+        """Aitken's Δ² on the boundary state along its slowest component (the
+        voltage for the AC circuits, the storage voltage of a bridge): the
+        other component moves along the same direction."""
+        hist_v, e = self.hist_v, self.e
+        d1, d2 = hist_v[-2] - hist_v[-3], hist_v[-1] - hist_v[-2]
+        c = int(np.argmax(np.abs(d2) / scale))
+        o = 1 - c
+        if d2[c] - d1[c] != 0.0 and abs(d2[c]) > self.tol * scale[c]:
+            new = hist_v[-1][c] - d2[c] * d2[c] / (d2[c] - d1[c])
+            self.z[o] = hist_v[-1][o] + (new - hist_v[-1][c]) * d2[o] / d2[c]
+            self.z[c] = new
+            self.hist_v, self.prev_p = [self.z.copy()], None
+            self.snaps = [(self.t, e[0], e[1], e[2], self.stored(), len(self.sw_log))]
 
     # -- result ----------------------------------------------------------------
     def _series(self, m: int, dt: float, n_samples: int) -> tuple[_F, _F, _F]:

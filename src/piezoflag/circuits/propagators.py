@@ -27,10 +27,12 @@ import numpy as np
 from numpy.typing import NDArray
 
 from piezoflag.circuits.hybrid import (
+    GUARD_CROSS,
     GUARD_RETURN,
     GUARD_TRIGGER,
     HybridCircuit,
     SwitchLaw,
+    Transition,
 )
 from piezoflag.circuits.motion import SampledMotion, SineMotion
 from piezoflag.circuits.switching import (
@@ -49,6 +51,7 @@ __all__ = [
     "accepted_extrema",
     "cycle_boundaries",
     "has_second_state",
+    "select_trigger",
     "trigger_transition",
 ]
 
@@ -62,8 +65,9 @@ class Segment:
 
     ``reason`` is ``"limit"`` (reached ``t_lim``), ``"peak"`` (an extremum of v
     the switching law accepts: ``peak`` = (type, value)), ``"return"`` (the
-    mode's ``GUARD_RETURN`` signal came back to zero) or ``"forced"`` (no
-    return within the search span: the mode is left by force).
+    mode's ``GUARD_RETURN`` signal came back to zero), ``"cross"`` (a
+    ``GUARD_CROSS`` signal crossed zero upwards: transition ``trans``) or
+    ``"forced"`` (no return within the search span: the mode is left by force).
     """
 
     __slots__ = (
@@ -75,11 +79,13 @@ class Segment:
         "sample",
         "t0",
         "t_end",
+        "trans",
         "z_end",
     )
 
     def __init__(self, **kw: Any) -> None:
         self.peak: tuple[float, float] | None = None
+        self.trans: int | None = None
         for k, val in kw.items():
             setattr(self, k, val)
 
@@ -102,6 +108,10 @@ class ModeSystem:
         Index of the mode's ``GUARD_RETURN`` transition, or ``None``.
     signal
         Its guard signal a (4,), or ``None``.
+    crosses
+        The mode's ``GUARD_CROSS`` transitions, as (index, signal a).
+    triggers
+        Indices of the mode's ``GUARD_TRIGGER`` transitions (armed if any).
     """
 
     def __init__(self, circuit: HybridCircuit, m: int) -> None:
@@ -124,6 +134,16 @@ class ModeSystem:
             if tr.source == m and tr.guard == GUARD_RETURN:
                 self.ret, self.signal = k, np.asarray(tr.signal, dtype=np.float64)
                 break
+        self.crosses = [
+            (k, np.asarray(tr.signal, dtype=np.float64))
+            for k, tr in enumerate(circuit.transitions)
+            if tr.source == m and tr.guard == GUARD_CROSS
+        ]
+        self.triggers = [
+            k
+            for k, tr in enumerate(circuit.transitions)
+            if tr.source == m and tr.guard == GUARD_TRIGGER
+        ]
 
     def c_eff(self, z0: _F) -> _F:
         """c plus the constant input of the frozen states."""
@@ -150,6 +170,18 @@ def trigger_transition(circuit: HybridCircuit) -> int | None:
     for k, tr in enumerate(circuit.transitions):
         if tr.source == 0 and tr.guard == GUARD_TRIGGER:
             return k
+    return None
+
+
+def select_trigger(
+    circuit: HybridCircuit, mode: int, z: _F
+) -> tuple[int, Transition] | None:
+    """The first ``GUARD_TRIGGER`` transition out of ``mode`` whose condition
+    a·(v, j, 0, 1) ≥ 0 holds at ``z`` (``None``: the trigger does nothing)."""
+    u = np.array([z[0], z[1], 0.0, 1.0])
+    for k, tr in enumerate(circuit.transitions):
+        if tr.source == mode and tr.guard == GUARD_TRIGGER and tr.signal @ u >= 0.0:
+            return k, tr
     return None
 
 

@@ -84,8 +84,10 @@ class SSHICircuit:
     inversion
         γ given directly, in [0, 1); overrides ``q_i`` when not ``None``.
     trigger
-        ``"theta"`` (default, extrema of Δθ_p) or ``"voltage"`` (peak
-        detection of v_p: a different circuit, CIRCUITS.md §2.6).
+        ``"pair"`` (default, extrema of the pair's Δθ_p), ``"tip"`` (extrema
+        of θ(L), the seed paper's rule; identical for a full-length pair) or
+        ``"voltage"`` (peak detection of v_p: a different circuit,
+        CIRCUITS.md §2.6). ``"theta"`` is read as ``"pair"``.
     switch_delay
         Detection delay added to each trigger time (flow time units), ≥ 0.
     lockout
@@ -105,7 +107,7 @@ class SSHICircuit:
     beta: float
     q_i: float = 1.9
     inversion: float | None = None
-    trigger: Trigger = "theta"
+    trigger: Trigger = "pair"
     switch_delay: float = 0.0
     lockout: float = 0.0
     hysteresis: float = 0.5
@@ -203,7 +205,7 @@ class SSHICircuit:
         >>> round(c.closed_form(omega=1.0, theta0=1.0), 8)
         0.47927714
         """
-        if self.trigger != "theta" or self.switch_delay != 0.0:
+        if self.trigger == "voltage" or self.switch_delay != 0.0:
             return None
         scale = self.alpha**2 * theta0**2 * omega / (u_star**2 * ell)
         return float(scale * p_sshi(self.beta * omega, self.gamma_inv))
@@ -233,9 +235,9 @@ class SSHICircuit:
         closure. ``.meas tran vsq`` is ⟨v²⟩ over the last 2 of ``n_periods``
         periods and P = ℓ vsq/β.
         """
-        if self.trigger != "theta":
+        if self.trigger == "voltage":
             raise ValueError(
-                "netlist models the theta trigger only (got trigger="
+                "netlist models the rotation triggers only (got trigger="
                 f"{self.trigger!r}); a voltage-peak detector is not in the netlist."
             )
         omega, ell = float(omega), float(ell)

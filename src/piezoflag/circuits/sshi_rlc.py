@@ -60,7 +60,7 @@ class SSHIRLCCircuit:
     beta: float
     q_i: float = 1.9
     gamma: float = 180.0
-    trigger: Trigger = "theta"
+    trigger: Trigger = "pair"
     switch_delay: float = 0.0
     lockout: float = 0.0
     hysteresis: float = 0.5

@@ -15,8 +15,14 @@ whether the extremum counts and calls :func:`commit_extremum` when it does:
   and the first swing is always accepted);
 * delay: the switch acts ``delay`` after the accepted extremum.
 
-The trigger source is ``"theta"`` (extrema of Δθ_p, i.e. zeros of
-g_p = dΔθ_p/dt) or ``"voltage"`` (extrema of v_p, zeros of dv_p/dt).
+The trigger source is ``"pair"`` (extrema of the pair's own Δθ_p, zeros of
+g_p = dΔθ_p/dt), ``"tip"`` (extrema of the tip angle θ(L), the seed paper's
+rule: "when θ(L) reaches its maximal and minimal values") or ``"voltage"``
+(extrema of v_p, zeros of dv_p/dt). ``"theta"``, the name of ``"pair"`` before
+the tip trigger existed, is still accepted and read as ``"pair"``
+(:data:`TRIGGER_ALIASES`; sweep stores that recorded it still resume). Under
+prescribed motion there is one rotation signal, so ``"pair"`` and ``"tip"``
+coincide there.
 
 The law's state of each pair is one row of floats (:func:`new_state`).
 
@@ -36,21 +42,26 @@ import numpy as np
 from numpy.typing import NDArray
 
 from piezoflag._jit import jit
-from piezoflag.circuits.hybrid import SwitchLaw
+from piezoflag.circuits.hybrid import TRIGGER_ALIASES, SwitchLaw
 from piezoflag.errors import check_range
 from piezoflag.params.validate import check_choice
 
 __all__ = [
     "SW_LEN",
+    "TRIGGERS",
+    "TRIGGER_ALIASES",
     "Trigger",
     "accept_extremum",
+    "canonical_trigger",
     "check_switch_options",
     "commit_extremum",
     "new_state",
     "observe",
 ]
 
-Trigger = Literal["theta", "voltage"]
+Trigger = Literal["pair", "tip", "voltage", "theta"]
+#: The trigger sources, and the old spelling each alias stands for.
+TRIGGERS = ("pair", "tip", "voltage")
 
 # Columns of a pair's law state.
 SW_TYPE = 0  # +1 last accepted extremum was a maximum, −1 a minimum, 0 none yet
@@ -64,9 +75,17 @@ SW_HI = 7
 SW_LEN = 8
 
 
+def canonical_trigger(name: Any) -> Any:
+    """The trigger source an accepted spelling stands for (``"theta"`` →
+    ``"pair"``); anything else is returned unchanged."""
+    return TRIGGER_ALIASES.get(name, name) if isinstance(name, str) else name
+
+
 def check_switch_options(c: Any) -> None:
-    """Validate ``trigger``, ``switch_delay``, ``lockout`` and ``hysteresis``."""
-    check_choice("trigger", c.trigger, ("theta", "voltage"))
+    """Validate ``trigger``, ``switch_delay``, ``lockout`` and ``hysteresis``;
+    store the canonical trigger name on the (frozen) parameters ``c``."""
+    check_choice("trigger", c.trigger, (*TRIGGERS, *TRIGGER_ALIASES))
+    object.__setattr__(c, "trigger", canonical_trigger(str(c.trigger)))
     check_range("switch_delay", c.switch_delay, low=0.0, high=1e3)
     check_range("lockout", c.lockout, low=0.0, high=1e3)
     check_range(

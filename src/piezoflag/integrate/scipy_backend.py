@@ -14,19 +14,24 @@ a :class:`~piezoflag.circuits.hybrid.HybridCircuit`) and the switching law
 only through :mod:`piezoflag.circuits.switching`: a new circuit module runs
 through this file unchanged. With w = (v_p, j_p, g_p, 1):
 
-* trigger of pair p (mode 0, a switching law, no switch scheduled): a
-  *terminal* event on g_p = dΔθ_p/dt (``trigger="theta"``) or on
-  dv_p/dt = (F[0] w)_v (``"voltage"``); its ``direction`` enforces strict
+* trigger of pair p (a mode with a ``GUARD_TRIGGER`` transition, a switching
+  law, no switch scheduled): a *terminal* event on the trigger rotation's rate
+  Θ̇_p (the pair's g_p for ``trigger="pair"``, θ̇(1) for ``"tip"``) or on
+  dv_p/dt = (F[m] w)_v (``"voltage"``); its ``direction`` enforces strict
   max/min alternation. At each stop the law's ``accept_extremum`` applies the
   lock-out and the hysteresis; an accepted extremum is committed, a rejected
   one stepped over;
-* an accepted trigger applies the ``GUARD_TRIGGER`` transition out of the
-  pair's mode, at once or ``delay`` later (the law's ``SW_SCHED`` column, a
-  segment end): z⁺ = R (v, j, 1), the jump's loss and harvest are booked in
-  E_switch and E_harv, and the integrator restarts (no stale stage reused);
+* an accepted trigger applies the first ``GUARD_TRIGGER`` transition out of
+  the pair's mode whose condition holds, at once or ``delay`` later (the law's
+  ``SW_SCHED`` column, a segment end): z⁺ = R (v, j, 1), the jump's loss and
+  harvest are booked in E_switch and E_harv, and the integrator restarts (no
+  stale stage reused);
 * in mode m, each ``GUARD_RETURN`` transition out of m is a terminal event on
   a·w, its ``direction`` opposite to the sign a·w takes just after entering m
-  (the current of a resolved switch returning to zero);
+  (the current of a resolved switch returning to zero); each ``GUARD_CROSS``
+  transition is a terminal event on a·w with direction +1 (a diode of a
+  bridge starting or stopping to conduct), and fires at once where a·w is
+  already positive and rising at the start or after a trigger's jump;
 * y(1, t) = 0 upwards: a terminal event that records a cycle and runs the
   saturation and decay tests; extrema of y(1) (non-terminal) give its max/min;
 * blow-up: a terminal event on ``blowup_amplitude`` − max(|q|, |q̇|, |y(1)|).
@@ -53,7 +58,13 @@ from numpy.typing import NDArray
 from scipy.integrate import solve_ivp
 
 from piezoflag.circuits import switching
-from piezoflag.circuits.hybrid import GUARD_RETURN, GUARD_TRIGGER, Transition
+from piezoflag.circuits.hybrid import (
+    GUARD_CROSS,
+    GUARD_RETURN,
+    GUARD_TRIGGER,
+    TRIGGER_CODES,
+    Transition,
+)
 from piezoflag.integrate import limits
 from piezoflag.integrate._compiled.cycles import MAX_PERIOD
 from piezoflag.integrate.solution import EVENT_CLOSE_END, EVENT_JUMP, Solution, Status
@@ -65,7 +76,7 @@ __all__ = ["simulate_scipy"]
 
 FloatArray = NDArray[np.float64]
 EventFun = Callable[[float, FloatArray], float]
-Key = tuple[str, int, int]  # ("cycle"|"ext"|"blow"|"trig"|"ret", pair, transition)
+Key = tuple[str, int, int]  # ("cycle"|"ext"|"blow"|"trig"|"ret"|"cross", pair, k)
 Spec = tuple[Key, EventFun, float, bool]  # key, function, direction, terminal
 Masks = dict[Key, tuple[float, float]]  # key -> (t_unmask, sign)
 
@@ -95,10 +106,9 @@ def _make_event(
 
 def _jump(tr: Transition, v: float, j: float) -> tuple[float, float, float, float]:
     """NumPy twin of :func:`piezoflag.circuits.hybrid.jump`: (v⁺, j⁺, lost, harvest)."""
-    z = np.array([v, j])
     vn, jn = tr.reset @ np.array([v, j, 1.0])
-    loss, harv = z @ tr.jump_loss @ z, z @ tr.jump_harvest @ z
-    return float(vn), float(jn), float(loss), float(harv)
+    loss, harv = tr.energies(v, j)
+    return float(vn), float(jn), loss, harv
 
 
 class _Automata:
@@ -124,17 +134,11 @@ class _Automata:
         self.ret_dir: dict[tuple[int, int], float] = {}
         self.events: list[list[float]] = []
         self.events_dropped = 0
-        # the trigger signal is a·w too: g_p ("theta") or (F[0] w)_v ("voltage")
-        self.theta = [
-            c.switch is not None and c.switch.trigger == "theta" for c in self.circuits
+        # rotation triggers (Θ̇_p: "pair" or "tip") or the voltage trigger
+        self.rotation = [
+            c.switch is not None and TRIGGER_CODES[c.switch.trigger] == 0
+            for c in self.circuits
         ]
-        self.a_trig = [
-            np.array([0.0, 0.0, 1.0, 0.0]) if th else c.flow[0][0]
-            for th, c in zip(self.theta, self.circuits, strict=True)
-        ]
-        for c in self.circuits:
-            if c.switch is not None and c.switch.trigger not in ("theta", "voltage"):
-                raise ValueError(f"{c.kind}: unknown trigger {c.switch.trigger!r}.")
         nm = system.n_modes
         self._q, self._qd = slice(0, nm), slice(nm, 2 * nm)
 
@@ -150,34 +154,78 @@ class _Automata:
     def _event(self, p: int, a: FloatArray, _t: float, y: FloatArray) -> float:
         return self.signal(p, a, y)
 
+    def _end_rates(self, coef: FloatArray, x: FloatArray, dx: FloatArray) -> FloatArray:
+        """d/dt Σ_e c_pe (1 + ½y'_e²) ẏ'_e per row of ``coef`` (docs/model.md §3)."""
+        es = self.system.basis.end_slopes
+        ype, ydpe, yddpe = es @ x[self._q], es @ x[self._qd], es @ dx[self._qd]
+        if self.system.flag.coupling == "cubic":
+            return np.asarray(coef @ ((1.0 + 0.5 * ype**2) * yddpe + ype * ydpe**2))
+        return np.asarray(coef @ yddpe)
+
     def rate(self, p: int, a: FloatArray, x: FloatArray) -> float:
         """d(a·w)/dt of pair p in its current mode, ġ_p from q̈ (docs/model.md §3)."""
         dx = self.rhs(x)
         gdot = 0.0
         if a[2] != 0.0:
-            es, ec = self.system.basis.end_slopes, self.system.basis.end_coef
-            ype, ydpe, yddpe = es @ x[self._q], es @ x[self._qd], es @ dx[self._qd]
-            if self.system.flag.coupling == "cubic":
-                gdot = float(ec[p] @ ((1.0 + 0.5 * ype**2) * yddpe + ype * ydpe**2))
-            else:
-                gdot = float(ec[p] @ yddpe)
+            gdot = float(self._end_rates(self.system.basis.end_coef, x, dx)[p])
         return float(a[0] * dx[self.v0 + p] + a[1] * dx[self.j0 + p] + a[2] * gdot)
 
-    def _out(self, p: int, guard: int) -> list[tuple[int, Transition]]:
+    def trig_signal(self, p: int, x: FloatArray) -> float:
+        """The trigger signal: Θ̇_p (rotation triggers) or dv_p/dt (voltage)."""
+        if self.rotation[p]:
+            return float(self.system.trigger_terms(x[self._q], x[self._qd])["g"][p])
+        return self.signal(p, self.circuits[p].flow[self.mode[p]][0], x)
+
+    def _trig_event(self, p: int, _t: float, y: FloatArray) -> float:
+        return self.trig_signal(p, y)
+
+    def trig_rate(self, p: int, x: FloatArray) -> float:
+        """d/dt of :meth:`trig_signal` (Θ̈_p, or the flow's rate of dv_p/dt)."""
+        if self.rotation[p]:
+            dx = self.rhs(x)
+            return float(self._end_rates(self.system.basis.trig_coef, x, dx)[p])
+        return self.rate(p, self.circuits[p].flow[self.mode[p]][0], x)
+
+    def trig_value(self, p: int, x: FloatArray) -> float:
+        """The value the hysteresis compares: Θ_p or v_p."""
+        if self.rotation[p]:
+            tt = self.system.trigger_terms(x[self._q], x[self._qd])
+            return float(tt["dtheta"][p])
+        return float(x[self.v0 + p])
+
+    def out(self, p: int, guard: int) -> list[tuple[int, Transition]]:
         """The transitions with ``guard`` out of pair p's current mode."""
         m = self.mode[p]
         trs = enumerate(self.circuits[p].transitions)
         return [(k, tr) for k, tr in trs if tr.source == m and tr.guard == guard]
 
     def armed(self, p: int) -> bool:
-        """Mode 0, a switching law, and no switch scheduled."""
+        """A mode with a trigger transition, a switching law, no switch scheduled."""
         law = self.circuits[p].switch
-        return law is not None and self.mode[p] == 0 and self.law[p, _SCHED] == math.inf
+        return (
+            law is not None
+            and bool(self.out(p, GUARD_TRIGGER))
+            and self.law[p, _SCHED] == math.inf
+        )
 
-    def _enter(self, p: int, x: FloatArray) -> None:
+    def _enter(self, p: int, x: FloatArray, *, check: bool = False) -> None:
         """Directions of the return guards out of the mode pair p has just entered:
-        a·w leaves (or starts from) zero with the sign of a·w or of d(a·w)/dt."""
-        for k, tr in self._out(p, GUARD_RETURN):
+        a·w leaves (or starts from) zero with the sign of a·w or of d(a·w)/dt.
+
+        With ``check`` (the start, a trigger's jump), a crossing guard already
+        positive and rising fires at once; after a crossing the state sits on
+        the guard it crossed by construction, so there is nothing to check."""
+        for _ in range(2 * len(self.circuits[p].modes)):  # bounded chain
+            fired = None
+            for _k, tr in self.out(p, GUARD_CROSS) if check else ():
+                s = self.signal(p, tr.signal, x)
+                if s > 0.0 or (s == 0.0 and self.rate(p, tr.signal, x) > 0.0):
+                    fired = tr
+                    break
+            if fired is None:
+                break
+            self._apply(p, fired, x)
+        for k, tr in self.out(p, GUARD_RETURN):
             s = self.signal(p, tr.signal, x)
             if s == 0.0:
                 s = self.rate(p, tr.signal, x)
@@ -186,27 +234,29 @@ class _Automata:
     def start(self, x: FloatArray) -> None:
         """Every pair starts in mode 0: the directions of its return guards."""
         for p in range(self.n):
-            self._enter(p, x)
+            self._enter(p, x, check=True)
 
     # -- events ------------------------------------------------------------------
     def event_specs(self, t: float, x: FloatArray) -> list[Spec]:
         """The return guards and armed triggers of every pair (may add masks)."""
         specs: list[Spec] = []
         for p in range(self.n):
-            for k, tr in self._out(p, GUARD_RETURN):
+            for k, tr in self.out(p, GUARD_RETURN):
                 ev = partial(self._event, p, tr.signal)
                 specs.append((("ret", p, k), ev, self.ret_dir[(p, k)], True))
+            for k, tr in self.out(p, GUARD_CROSS):
+                ev = partial(self._event, p, tr.signal)
+                specs.append((("cross", p, k), ev, 1.0, True))
             if not self.armed(p):
                 continue
             key: Key = ("trig", p, 0)
-            a = self.a_trig[p]
-            if key not in self.masks and self.signal(p, a, x) == 0.0:
+            if key not in self.masks and self.trig_signal(p, x) == 0.0:
                 # a signal that starts exactly at zero (q̇ = 0 at t = 0) is not an
                 # extremum; the kernel ignores it too
-                sgn = 1.0 if self.rate(p, a, x) > 0.0 else -1.0
+                sgn = 1.0 if self.trig_rate(p, x) > 0.0 else -1.0
                 self.masks[key] = (t + _MASK_TIME, sgn)
             # a maximum (+1: signal decreasing through 0) must follow −1 and vice versa
-            ev = partial(self._event, p, a)
+            ev = partial(self._trig_event, p)
             specs.append((key, ev, float(self.law[p, _TYPE]), True))
         return specs
 
@@ -215,14 +265,12 @@ class _Automata:
         the switching law decides; the switch acts now or is scheduled."""
         law, sw = self.law, self.circuits[p].switch
         assert sw is not None
-        last, a = float(law[p, _TYPE]), self.a_trig[p]
+        last = float(law[p, _TYPE])
         if last != 0.0:
             typ = -last
         else:
-            typ = 1.0 if self.rate(p, a, x) < 0.0 else -1.0
-        # the value the hysteresis compares: Δθ_p or v_p
-        val = self._electrode(x)["dtheta"][p] if self.theta[p] else x[self.v0 + p]
-        val = float(val)
+            typ = 1.0 if self.trig_rate(p, x) < 0.0 else -1.0
+        val = self.trig_value(p, x)
         key: Key = ("trig", p, 0)
         self.masks[key] = (t + _MASK_TIME, -typ)
         if not switching.accept_extremum(
@@ -233,34 +281,48 @@ class _Automata:
         if sw.delay > 0.0:
             law[p, _SCHED] = t + sw.delay
             return
-        before = self.signal(p, a, x)
+        before = self.trig_signal(p, x)
         self.apply_trigger(p, t, x)
-        if self.mode[p] == 0 and self.signal(p, a, x) != before:
+        if self.armed(p) and self.trig_signal(p, x) != before:
             self.masks.pop(key, None)  # the jump moved the signal off zero
 
     def apply_trigger(self, p: int, t: float, x: FloatArray) -> None:
-        """Apply the ``GUARD_TRIGGER`` transition out of pair p's mode to x in place."""
+        """Apply the first ``GUARD_TRIGGER`` transition out of pair p's mode
+        whose condition a·(v, j, 0, 1) ≥ 0 holds, to x in place."""
         self.law[p, _SCHED] = math.inf
-        m, trs = int(self.mode[p]), self._out(p, GUARD_TRIGGER)
+        trs = self.out(p, GUARD_TRIGGER)
         if not trs:
             return
-        tr = trs[0][1]
         self.n_switch[p] += 1.0
+        v, j = float(x[self.v0 + p]), float(x[self.j0 + p])
+        ok = [tr for _k, tr in trs if tr.signal @ np.array([v, j, 0.0, 1.0]) >= 0.0]
+        if not ok:
+            return
+        tr = ok[0]
         vb, eb = float(x[self.v0 + p]), float(x[self.sw0 + p])
         loss = self._apply(p, tr, x)
-        if tr.target == m:  # an ideal jump
+        excursion = any(
+            t2.source == tr.target and t2.guard == GUARD_RETURN
+            for t2 in self.circuits[p].transitions
+        )
+        if not excursion:  # an ideal jump
             self._log([t, p, vb, float(x[self.v0 + p]), loss, EVENT_JUMP])
         else:
             self.v_entry[p], self.e_entry[p] = vb, eb
-        self._enter(p, x)
+        self._enter(p, x, check=True)
 
     def on_return(self, p: int, k: int, t: float, x: FloatArray) -> None:
         """Return guard k of pair p fired at t: its reset and target mode."""
         self._apply(p, self.circuits[p].transitions[k], x)
-        if self.mode[p] == 0:  # the end of an excursion
-            de = float(x[self.sw0 + p]) - self.e_entry[p]
-            v = float(x[self.v0 + p])
-            self._log([t, p, self.v_entry[p], v, de, EVENT_CLOSE_END])
+        de = float(x[self.sw0 + p]) - self.e_entry[p]
+        v = float(x[self.v0 + p])
+        self._log([t, p, self.v_entry[p], v, de, EVENT_CLOSE_END])
+        self._enter(p, x)
+
+    def on_cross(self, p: int, k: int, x: FloatArray) -> None:
+        """Crossing guard k of pair p fired (a bridge's diode): reset and mode;
+        not a switching, so not logged."""
+        self._apply(p, self.circuits[p].transitions[k], x)
         self._enter(p, x)
 
     def _log(self, row: list[float]) -> None:
@@ -519,6 +581,12 @@ class _Run:
                 self.masks[fired] = (t + _MASK_TIME, 1.0)
             elif what == "ret":
                 auto.on_return(p, k, t, x)
+            elif what == "cross":
+                auto.on_cross(p, k, x)
+                # the new mode's crossing guards start on or below zero by
+                # construction: hold them negative past the restart
+                for k2, _tr in auto.out(p, GUARD_CROSS):
+                    self.masks[("cross", p, k2)] = (t + _MASK_TIME, -1.0)
             elif what == "trig":
                 auto.on_trigger(p, t, x)
         auto.run_scheduled(t, x)

@@ -54,6 +54,11 @@ class GalerkinBasis:
         φ_n'(s_e) at every electrode end point.
     end_coef : ndarray, shape (n_pairs, n_ends)
         Signed coefficients c_pe of Δθ_p = Σ_e c_pe θ(s_e).
+    trig_coef : ndarray, shape (n_pairs, n_ends)
+        Coefficients of each pair's trigger rotation Σ_e t_pe θ(s_e): the
+        pair's own ``end_coef`` row (trigger ``"pair"``, and ``"voltage"``,
+        which does not read it) or θ(1) (trigger ``"tip"``; θ(0) = 0 at the
+        clamp), docs/model.md §5.4.
     ell : ndarray, shape (n_pairs,)
         Electrode lengths ℓ_p.
     """
@@ -73,6 +78,7 @@ class GalerkinBasis:
     end_slopes: FloatArray
     end_coef: FloatArray
     ell: FloatArray
+    trig_coef: FloatArray
 
     @property
     def lam4(self) -> FloatArray:
@@ -153,11 +159,21 @@ def build_basis(
                     e = len(ends) - 1
                 row[e] = row.get(e, 0.0) + c
         coef_rows.append(row)
+    trig_rows: list[dict[int, float]] = []
+    for pair, row in zip(pairs, coef_rows, strict=True):
+        if getattr(pair.circuit, "trigger", None) == "tip":
+            if 1.0 not in ends:
+                ends.append(1.0)
+            row = {ends.index(1.0): 1.0}
+        trig_rows.append(row)
     n_ends = len(ends)
     end_coef = np.zeros((len(pairs), n_ends))
-    for p, row in enumerate(coef_rows):
+    trig_coef = np.zeros((len(pairs), n_ends))
+    for p, (row, trow) in enumerate(zip(coef_rows, trig_rows, strict=True)):
         for e, c in row.items():
             end_coef[p, e] = c
+        for e, c in trow.items():
+            trig_coef[p, e] = c
     end_slopes = (
         mode_shapes(np.array(ends), n_modes, 1)[1].T
         if n_ends
@@ -180,4 +196,5 @@ def build_basis(
         end_slopes=np.ascontiguousarray(end_slopes),
         end_coef=end_coef,
         ell=ell,
+        trig_coef=trig_coef,
     )

@@ -49,7 +49,7 @@ KernelModel = namedtuple(
     "KernelModel",
     (
         "scalars phi dphi ddphi w Phi B C lam4 end_slopes end_coef tip "
-        "tip_slope circuits layout"
+        "tip_slope circuits layout trig_coef"
     ),
 )
 
@@ -300,7 +300,8 @@ def deriv(
     model: Any,
     work: FloatArray,
 ) -> bool:  # pragma: no cover - compiled
-    """Fill ``dx`` = dX/dt and ``aux`` = (g, ġ, Δθ) per pair; return an ok flag.
+    """Fill ``dx`` = dX/dt and ``aux`` = (g, ġ, Δθ, Θ̇, Θ̈, Θ) per pair (Θ the
+    trigger rotation, :mod:`.piezo`); return an ok flag.
 
     Parameters
     ----------
@@ -309,7 +310,7 @@ def deriv(
     mode
         Each pair's circuit mode, shape (max(P, 1),).
     dx, aux
-        Outputs, shapes (n_state,) and (3 max(P, 1),).
+        Outputs, shapes (n_state,) and (6 max(P, 1),).
     model
         The :class:`KernelModel`.
     work
@@ -356,7 +357,9 @@ def deriv(
                 s += phi[i, m] * c_phi[m]
             F[i] += s
     # electrodes: Δθ_p, D_p[φ_i], g_p; the moment −(α/U*) Σ_p v_p D_p[φ_i]
-    electrode_terms(q, qd, model.end_slopes, model.end_coef, cubic, ends, D, aux)
+    electrode_terms(
+        q, qd, model.end_slopes, model.end_coef, cubic, ends, D, aux, model.trig_coef
+    )
     for i in range(n):
         s = 0.0
         for p in range(npair):
@@ -370,7 +373,9 @@ def deriv(
     for i in range(n):
         dx[i] = qd[i]
         dx[n + i] = qdd[i]
-    electrode_rates(qdd, model.end_slopes, model.end_coef, cubic, ends, aux)
+    electrode_rates(
+        qdd, model.end_slopes, model.end_coef, cubic, ends, aux, model.trig_coef
+    )
     # power given to the solid by the fluid, −(𝕄_f q̈ + 𝔽_f)·q̇, and by the drag
     mf_power = _mass_fluid_power(qd, qdd, model, work, nonlinear)
     dx[base] = -(mf_power + lin_fluid_power + drag_power + fluid_power_nodes)

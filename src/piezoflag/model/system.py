@@ -164,12 +164,14 @@ class FlagSystem:
             tip_slope=b.tip_slope,
             circuits=self.circuit_table(),
             layout=self.layout.offsets(),
+            trig_coef=b.trig_coef,
         )
 
     def compiled_rhs(
         self, x: FloatArray, mode: Sequence[int] | None = None
     ) -> tuple[FloatArray, FloatArray]:
-        """dX/dt and (g, ġ, Δθ) per pair from the compiled right-hand side.
+        """dX/dt and (g, ġ, Δθ, Θ̇, Θ̈, Θ) per pair from the compiled right-hand
+        side (Θ the trigger rotation).
 
         For tests and benchmarks; raises ``LinAlgError`` on a singular mass matrix.
         """
@@ -179,7 +181,7 @@ class FlagSystem:
             md[: self.n_pairs] = np.asarray(mode, dtype=np.int64)
         work = make_work(self.n_modes, b.w.size, self.n_pairs, b.end_slopes.shape[0])
         dx = np.zeros(self.n_state)
-        aux = np.zeros(3 * max(self.n_pairs, 1))
+        aux = np.zeros(6 * max(self.n_pairs, 1))
         xx = np.asarray(x, dtype=np.float64)
         if not deriv(xx, md, dx, aux, self.kernel_model(), work):
             raise np.linalg.LinAlgError("singular mass matrix in the compiled RHS")
@@ -211,6 +213,15 @@ class FlagSystem:
         b = self.basis
         return piezo.electrode_numpy(
             b.end_slopes, b.end_coef, self.flag.coupling == "cubic", q, qd
+        )
+
+    def trigger_terms(self, q: FloatArray, qd: FloatArray) -> dict[str, FloatArray]:
+        """Each pair's trigger rotation Θ_p and its rate (docs/model.md §5.4):
+        ``dtheta`` (P,), ``g`` (P,); the pair's own Δθ_p for the ``"pair"``
+        trigger, θ(1) for ``"tip"``."""
+        b = self.basis
+        return piezo.electrode_numpy(
+            b.end_slopes, b.trig_coef, self.flag.coupling == "cubic", q, qd
         )
 
     def mass_and_forces(

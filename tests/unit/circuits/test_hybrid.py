@@ -14,6 +14,7 @@ import pytest
 
 from piezoflag.circuits import hybrid as hy
 from piezoflag.circuits.hybrid import (
+    GUARD_CROSS,
     GUARD_RETURN,
     GUARD_TRIGGER,
     MAX_MODES,
@@ -47,17 +48,26 @@ def _automaton(kind: str) -> HybridCircuit:
 
 
 def _random_circuit(rng: np.random.Generator) -> HybridCircuit:
-    """A full automaton: 3 modes, 4 transitions, every matrix entry random."""
+    """A full automaton: 3 modes, 8 transitions of the three guards, every
+    matrix entry random (a trigger's condition reads (v, j, 1) only)."""
     m = MAX_MODES
+    guards = (GUARD_TRIGGER, GUARD_RETURN, GUARD_CROSS)
+
+    def signal(guard: int) -> np.ndarray:
+        a = rng.standard_normal(4)
+        if guard == GUARD_TRIGGER:
+            a[2] = 0.0
+        return a
+
     trs = tuple(
         Transition(
             source=k % m,
             target=(k + 1) % m,
-            guard=GUARD_TRIGGER if k % 2 == 0 else GUARD_RETURN,
-            signal=rng.standard_normal(4),
+            guard=guards[k % 3],
+            signal=signal(guards[k % 3]),
             reset=rng.standard_normal((2, 3)),
-            jump_loss=rng.standard_normal((2, 2)),
-            jump_harvest=rng.standard_normal((2, 2)),
+            jump_loss=rng.standard_normal((3, 3)),
+            jump_harvest=rng.standard_normal((3, 3)),
         )
         for k in range(MAX_TRANSITIONS)
     )
@@ -84,19 +94,19 @@ def _close(a: float, b: float) -> bool:
 
 def test_documented_offsets() -> None:
     """The offsets follow from the block sizes (2×4 flow, 4×4 forms, 3 modes,
-    21-float transition records), with no gap and no overlap."""
+    31-float transition records), with no gap and no overlap."""
     assert hy.C_FLOW == hy.C_NTRANS + 1 == 9
     assert hy.C_HARV == hy.C_FLOW + MAX_MODES * 2 * 4
     assert hy.C_LOSS == hy.C_HARV + MAX_MODES * 16
     assert hy.C_MAXSTEP == hy.C_LOSS + MAX_MODES * 16
     assert hy.C_TRANS == hy.C_MAXSTEP + MAX_MODES
-    assert ROW == hy.C_TRANS + MAX_TRANSITIONS * hy.T_LEN == 216
-    # a transition record: 3 ints, signal (4), reset (6), J_loss (4), J_harv (4)
+    assert ROW == hy.C_TRANS + MAX_TRANSITIONS * hy.T_LEN == 132 + 8 * 31
+    # a transition record: 3 ints, signal (4), reset (6), J_loss (9), J_harv (9)
     assert (hy.T_SOURCE, hy.T_TARGET, hy.T_GUARD) == (0, 1, 2)
     assert hy.T_RESET == hy.T_SIGNAL + 4
     assert hy.T_JLOSS == hy.T_RESET + 6
-    assert hy.T_JHARV == hy.T_JLOSS + 4
-    assert hy.T_LEN == hy.T_JHARV + 4
+    assert hy.T_JHARV == hy.T_JLOSS + 9
+    assert hy.T_LEN == hy.T_JHARV + 9
 
 
 def test_pack_round_trip_full_automaton() -> None:
@@ -111,7 +121,7 @@ def test_pack_round_trip_full_automaton() -> None:
     assert row[hy.C_SWITCHED] == 1.0
     assert row[hy.C_TRIG] == hy.TRIGGER_CODES["voltage"] == 1
     assert (row[hy.C_DELAY], row[hy.C_LOCK], row[hy.C_HYST]) == (0.25, 0.5, 0.3)
-    assert row[hy.C_NTRANS] == 4
+    assert row[hy.C_NTRANS] == MAX_TRANSITIONS
     np.testing.assert_array_equal(
         row[hy.C_FLOW : hy.C_HARV].reshape(3, 2, 4), c.flow, strict=True
     )
@@ -134,10 +144,10 @@ def test_pack_round_trip_full_automaton() -> None:
             rec[hy.T_RESET : hy.T_JLOSS].reshape(2, 3), tr.reset
         )
         np.testing.assert_array_equal(
-            rec[hy.T_JLOSS : hy.T_JHARV].reshape(2, 2), tr.jump_loss
+            rec[hy.T_JLOSS : hy.T_JHARV].reshape(3, 3), tr.jump_loss
         )
         np.testing.assert_array_equal(
-            rec[hy.T_JHARV : hy.T_LEN].reshape(2, 2), tr.jump_harvest
+            rec[hy.T_JHARV : hy.T_LEN].reshape(3, 3), tr.jump_harvest
         )
 
 
@@ -219,12 +229,14 @@ def test_evaluators_on_random_full_automaton() -> None:
             assert _close(harv, w @ c.harvest[mode] @ w)
             assert _close(quadratic(row, hy.C_HARV, mode, v, j, g), harv)
             assert _close(quadratic(row, hy.C_LOSS, mode, v, j, g), loss)
+        u = np.array([v, j, 1.0])
         for k, tr in enumerate(c.transitions):
             vn, jn, lost, got_h = jump(row, k, v, j)
-            zn = tr.reset @ np.array([v, j, 1.0])
+            zn = tr.reset @ u
             assert _close(vn, zn[0]) and _close(jn, zn[1])
-            assert _close(lost, z @ tr.jump_loss @ z)
-            assert _close(got_h, z @ tr.jump_harvest @ z)
+            assert _close(lost, u @ tr.jump_loss @ u)
+            assert _close(got_h, u @ tr.jump_harvest @ u)
+            assert (lost, got_h) == pytest.approx(tr.energies(v, j), rel=RTOL)
 
 
 @pytest.mark.parametrize("kind", ["sshi", "sshi-rlc"])
@@ -235,12 +247,12 @@ def test_jump_matches_numpy(kind: str) -> None:
     for k, tr in enumerate(c.transitions):
         for _ in range(20):
             v, j = rng.standard_normal(2)
-            z = np.array([v, j])
+            u = np.array([v, j, 1.0])
             vn, jn, lost, harv = jump(row, k, v, j)
-            zn = tr.reset @ np.array([v, j, 1.0])
+            zn = tr.reset @ u
             assert _close(vn, zn[0]) and _close(jn, zn[1])
-            assert _close(lost, z @ tr.jump_loss @ z)
-            assert _close(harv, z @ tr.jump_harvest @ z)
+            assert _close(lost, u @ tr.jump_loss @ u)
+            assert _close(harv, u @ tr.jump_harvest @ u)
 
 
 def test_sshi_jump_is_the_inversion() -> None:
@@ -307,8 +319,36 @@ def test_post_init_mode_and_transition_counts() -> None:
     with pytest.raises(ValueError, match=r"1 to 3 modes \(got 4\)"):
         HybridCircuit(**_kwargs(4))
     tr = Transition(source=0, target=0, guard=GUARD_TRIGGER)
-    with pytest.raises(ValueError, match=r"at most 4 transitions \(got 5\)"):
-        HybridCircuit(**_kwargs(), transitions=(tr,) * 5)
+    with pytest.raises(ValueError, match=r"at most 8 transitions \(got 9\)"):
+        HybridCircuit(**_kwargs(), transitions=(tr,) * 9)
+
+
+def test_transition_checks() -> None:
+    """A (2, 2) jump form is the (3, 3) one on (v, j, 1) with a zero last row and
+    column; a trigger's condition may not read g; unknown guards are refused."""
+    tr = Transition(
+        source=0,
+        target=0,
+        guard=GUARD_TRIGGER,
+        jump_loss=np.eye(2),
+        signal=[1, 0, 0, 0],
+    )
+    np.testing.assert_array_equal(tr.jump_loss, np.diag([1.0, 1.0, 0.0]))
+    assert tr.energies(2.0, 3.0) == (13.0, 0.0)
+    with pytest.raises(ValueError, match=r"reads \(v, j, 1\) only"):
+        Transition(source=0, target=0, guard=GUARD_TRIGGER, signal=[0, 0, 1.0, 0])
+    with pytest.raises(ValueError, match=r"guard must be"):
+        Transition(source=0, target=0, guard=7)
+    with pytest.raises(ValueError, match=r"jump_harvest must have shape"):
+        Transition(source=0, target=0, guard=GUARD_CROSS, jump_harvest=np.eye(4))
+
+
+def test_switch_law_trigger_names() -> None:
+    """The old name "theta" is read as "pair"; unknown triggers are refused."""
+    assert SwitchLaw(trigger="theta").trigger == "pair"
+    assert SwitchLaw(trigger="tip").trigger == "tip"
+    with pytest.raises(ValueError, match=r"trigger must be one of 'pair', 'tip'"):
+        SwitchLaw(trigger="current")
 
 
 def test_defaults_and_properties() -> None:
@@ -320,7 +360,7 @@ def test_defaults_and_properties() -> None:
     np.testing.assert_array_equal(tr.reset, [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
     np.testing.assert_array_equal(tr.signal, np.zeros(4))
     assert SwitchLaw() == SwitchLaw(
-        trigger="theta", delay=0.0, lockout=0.0, hysteresis=0.5
+        trigger="pair", delay=0.0, lockout=0.0, hysteresis=0.5
     )
     assert _automaton("sshi").is_switched and _automaton("sshi-rlc").is_switched
     assert not _automaton("standard").is_switched

@@ -197,7 +197,7 @@ def test_check_switch_options_accepts_valid() -> None:
 @pytest.mark.parametrize(
     ("kw", "pattern"),
     [
-        ({"trigger": "current"}, r"trigger must be one of 'theta', 'voltage'"),
+        ({"trigger": "current"}, r"trigger must be one of 'pair', 'tip', 'voltage'"),
         ({"switch_delay": -0.1}, r"switch_delay must be in \[0, 1000\]"),
         ({"switch_delay": 2e3}, r"switch_delay must be in \[0, 1000\]"),
         ({"lockout": -1.0}, r"lockout must be in \[0, 1000\]"),

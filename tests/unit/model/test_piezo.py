@@ -31,8 +31,8 @@ def _compiled(b, q, qd, cubic):
     ne, npair = b.end_slopes.shape[0], b.end_coef.shape[0]
     ends = np.zeros(3 * ne)
     D = np.full((npair, N), np.nan)  # the kernel must overwrite every entry
-    aux = np.zeros(3 * npair)
-    electrode_terms(q, qd, b.end_slopes, b.end_coef, cubic, ends, D, aux)
+    aux = np.zeros(6 * npair)
+    electrode_terms(q, qd, b.end_slopes, b.end_coef, cubic, ends, D, aux, b.trig_coef)
     return ends, D, aux
 
 
@@ -52,7 +52,13 @@ def test_electrode_terms_match_numpy(cubic: bool, scale: float) -> None:
         np.testing.assert_allclose(D, ref["D"], rtol=RTOL, atol=tol)
         np.testing.assert_allclose(aux[:npair], ref["g"], rtol=RTOL, atol=tol)
         np.testing.assert_allclose(
-            aux[2 * npair :], ref["dtheta"], rtol=RTOL, atol=RTOL * scale
+            aux[2 * npair : 3 * npair], ref["dtheta"], rtol=RTOL, atol=RTOL * scale
+        )
+        # the "pair" trigger's block repeats the pair's own Δθ_p and g_p (to
+        # rounding: fastmath may reassociate the two loops differently)
+        np.testing.assert_allclose(aux[3 * npair : 4 * npair], aux[:npair], rtol=1e-14)
+        np.testing.assert_allclose(
+            aux[5 * npair :], aux[2 * npair : 3 * npair], rtol=1e-14, atol=1e-300
         )
         # the end values: y'_e, the factor 1 + ½y'_e² (or 1), ẏ'_e
         ype = b.end_slopes @ q
@@ -86,8 +92,9 @@ def test_electrode_rates_is_the_derivative_of_g(cubic: bool) -> None:
     npair = b.end_coef.shape[0]
     q, qd, qdd = (0.3 * rng.standard_normal(N) for _ in range(3))
     ends, _, aux = _compiled(b, q, qd, cubic)
-    electrode_rates(qdd, b.end_slopes, b.end_coef, cubic, ends, aux)
+    electrode_rates(qdd, b.end_slopes, b.end_coef, cubic, ends, aux, b.trig_coef)
     gd = aux[npair : 2 * npair]
+    np.testing.assert_allclose(aux[4 * npair : 5 * npair], gd, rtol=1e-14)
     ype, ydpe, yddpe = (b.end_slopes @ v for v in (q, qd, qdd))
     if cubic:
         formula = b.end_coef @ ((1.0 + 0.5 * ype**2) * yddpe + ype * ydpe**2)
@@ -104,3 +111,33 @@ def test_electrode_rates_is_the_derivative_of_g(cubic: bool) -> None:
     h = 1e-5
     fd = (g_at(h) - g_at(-h)) / (2 * h)
     np.testing.assert_allclose(gd, fd, rtol=1e-7, atol=1e-7 * np.abs(fd).max())
+
+
+@pytest.mark.parametrize("cubic", [True, False])
+def test_tip_trigger_reads_the_tip_angle(cubic: bool) -> None:
+    """trigger="tip" (docs/model.md §5.4): the trigger block holds θ(1), its
+    rate and acceleration, while the pair's own Δθ_p block is unchanged; the
+    tip end s = 1 is added to the ends when no pair reaches it."""
+    from piezoflag.circuits.sshi import SSHICircuit
+
+    tip = SSHICircuit(alpha=0.1, beta=3.0, trigger="tip")
+    b = build_basis(N, [ElectrodePair(s_minus=0.325, s_plus=0.825, circuit=tip)])
+    assert b.end_slopes.shape[0] == 3  # 0.825, 0.325 and the tip
+    np.testing.assert_array_equal(b.trig_coef, [[0.0, 0.0, 1.0]])
+    np.testing.assert_array_equal(b.end_coef, [[1.0, -1.0, 0.0]])
+    rng = np.random.default_rng(1)
+    q, qd, qdd = (0.3 * rng.standard_normal(N) for _ in range(3))
+    ends, _, aux = _compiled(b, q, qd, cubic)
+    electrode_rates(qdd, b.end_slopes, b.end_coef, cubic, ends, aux, b.trig_coef)
+    ytip, ydtip, yddtip = (b.tip_slope @ v for v in (q, qd, qdd))
+    th = ytip + ytip**3 / 6 if cubic else ytip
+    fac = 1 + 0.5 * ytip**2 if cubic else 1.0
+    rate = fac * ydtip
+    acc = fac * yddtip + (ytip * ydtip**2 if cubic else 0.0)
+    np.testing.assert_allclose(aux[3:6], [rate, acc, th], rtol=1e-12)
+    pair = electrode_numpy(b.end_slopes, b.end_coef, cubic, q, qd)
+    np.testing.assert_allclose(aux[[0, 2]], [pair["g"][0], pair["dtheta"][0]])
+    # a full-length pair: θ(1) − θ(0) = θ(1), the two triggers are one signal
+    full = build_basis(N, [ElectrodePair(circuit=tip)])
+    _, _, a_full = _compiled(full, q, qd, cubic)
+    np.testing.assert_allclose(a_full[3:6:2], a_full[0:3:2], rtol=1e-14)

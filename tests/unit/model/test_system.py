@@ -89,7 +89,7 @@ def test_rhs_matches_compiled_rhs_in_every_mode(
                 got, aux = sysm.compiled_rhs(x, mode)
                 err = np.max(np.abs(got - ref)) / np.max(np.abs(ref))
                 assert err < RHS_TOL, (scale, mode, err)
-                assert aux.shape == (9,)
+                assert aux.shape == (18,)  # 6 blocks (g, ġ, Δθ, Θ̇, Θ̈, Θ) × 3 pairs
 
 
 def test_rhs_default_mode_and_blocks(three: FlagSystem) -> None:
@@ -187,6 +187,7 @@ def test_kernel_model(paper_flag_tiny, three: FlagSystem) -> None:
         "tip_slope",
         "circuits",
         "layout",
+        "trig_coef",
     )
     for name in km._fields:
         arr = getattr(km, name)

@@ -114,14 +114,14 @@ def integrate(
     cols = max(model.phi.shape[1], 2 * nm + 3 * max(model.end_slopes.shape[0], 1))
     work = np.zeros((rows, cols))
     scratch = Scratch(
-        np.empty(n), np.empty(n), np.empty(n), np.empty(n), np.zeros(3 * p1), work
+        np.empty(n), np.empty(n), np.empty(n), np.empty(n), np.zeros(6 * p1), work
     )
     x = x0.copy()
     xn = np.empty(n)
     k1 = np.empty(n)
     k1n = np.empty(n)
-    aux = np.zeros(3 * p1)
-    auxn = np.zeros(3 * p1)
+    aux = np.zeros(6 * p1)
+    auxn = np.zeros(6 * p1)
     sp = StepEnds(x, xn, k1, k1n, aux, auxn)
     dt = opts.dt
     t = t0
