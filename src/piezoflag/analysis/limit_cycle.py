@@ -16,6 +16,7 @@ integrator's order.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass, field
 from typing import Any, Literal
@@ -23,6 +24,7 @@ from typing import Any, Literal
 import numpy as np
 
 from piezoflag._version import __version__
+from piezoflag.analysis.storage import settle_storage
 from piezoflag.circuits.electrode import ElectrodePair
 from piezoflag.integrate.simulate import simulate
 from piezoflag.integrate.solution import Solution, Status
@@ -123,6 +125,10 @@ class LimitCycle:
     n_cycles : int
         Up-crossings recorded over the whole run (including the rows that a
         very long run's bounded cycle table did not keep).
+    storage_corrections : int
+        Extrapolations of a rectifier's slow storage voltage made to reach the
+        periodic state (:mod:`piezoflag.analysis.storage`); the solution is the
+        run after the last one (its times count from its own start).
     """
 
     amplitude: float
@@ -150,6 +156,7 @@ class LimitCycle:
     t_end: float
     amplitude_definition: str
     solution: Solution = field(repr=False)
+    storage_corrections: int = 0
 
     @property
     def omega(self) -> float:
@@ -215,6 +222,7 @@ class LimitCycle:
             "message": self.message,
             "n_cycles": self.n_cycles,
             "t_end": self.t_end,
+            "storage_corrections": self.storage_corrections,
             "parameters": params_dict(sysm.flag, sysm.pairs),
             "solver": _solver_dict(self.solution),
             "conventions": CONVENTIONS,
@@ -426,4 +434,7 @@ def limit_cycle(
     """
     sysm = FlagSystem(flag, tuple(pairs))
     sol = simulate(sysm, options, x0, max_steps=max_steps)
-    return analyse(sol, amplitude=amplitude)
+    # a rectifier's storage relaxes over c_store β: reach its periodic state
+    sol, n_corr = settle_storage(sysm, options, sol, max_steps)
+    lc = analyse(sol, amplitude=amplitude)
+    return dataclasses.replace(lc, storage_corrections=n_corr) if n_corr else lc

@@ -139,12 +139,20 @@ class ExactPropagator:
         return s, cmat
 
     def advance(
-        self, mode: int, t0: float, z0: _F, t_lim: float, peak: Peak | None = None
+        self,
+        mode: int,
+        t0: float,
+        z0: _F,
+        t_lim: float,
+        peak: Peak | None = None,
+        fresh: bool = False,
     ) -> Segment:
         """Propagate from ``t0`` in ``mode`` up to ``t_lim``, stopping earlier at
         the mode's guard return, at the first upward crossing of one of its
         crossing guards or, with ``peak``, at the first extremum of v the
-        switching law accepts."""
+        switching law accepts; ``fresh``: the state was set from outside
+        (start, jump), so a crossing guard already past its threshold fires at
+        once."""
         ms = self.modes[mode]
         lam, p = self._eig[mode]
         z0 = np.asarray(z0, dtype=float)
@@ -153,7 +161,7 @@ class ExactPropagator:
         if ms.signal is not None:
             h, reason = self._guard_return(ms, s, cmat, h, t0, z0)
         for k, a in ms.crosses:
-            tau = self._cross(ms, a, s, cmat, h)
+            tau = self._cross(ms, a, s, cmat, h, fresh)
             if tau is not None and (tau < h or reason == "limit"):
                 h, reason, trans = tau, "cross", k
         if peak is not None:
@@ -164,9 +172,12 @@ class ExactPropagator:
         seg.trans = trans
         return seg
 
-    def _cross(self, ms: ModeSystem, a: _F, s: _C, cmat: _C, h: float) -> float | None:
-        """First τ ∈ [0, h] where a·w crosses zero upwards; 0 if it is already
-        ≥ 0 and rising at τ = 0 (docs/circuits.md (1.3)); ``None`` if neither."""
+    def _cross(
+        self, ms: ModeSystem, a: _F, s: _C, cmat: _C, h: float, fresh: bool
+    ) -> float | None:
+        """First τ ∈ (0, h] where a·w crosses zero upwards; with ``fresh``, 0 if
+        it is already ≥ 0 and rising at τ = 0 (docs/circuits.md (1.3));
+        ``None`` if neither."""
         if not math.isfinite(h):
             raise RuntimeError("unbounded segment")  # pragma: no cover
         sig = _ExpSum(a @ cmat, s)
@@ -174,7 +185,7 @@ class ExactPropagator:
         n = int(min(max(64, math.ceil(h / dx)), 20000))
         grid = np.linspace(0.0, h, n + 1)
         vals = sig(grid)
-        if vals[0] >= 0.0 and vals[1] > vals[0]:
+        if fresh and vals[0] >= 0.0 and vals[1] > vals[0]:
             return 0.0
         up = np.nonzero((vals[:-1] < 0.0) & (vals[1:] >= 0.0))[0]
         if not up.size:

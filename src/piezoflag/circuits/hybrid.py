@@ -56,6 +56,7 @@ __all__ = [
     "flow",
     "flow_numpy",
     "jump",
+    "jump_loss_form",
     "pack",
     "powers_numpy",
     "quadratic",
@@ -224,6 +225,10 @@ class HybridCircuit:
     switch
         The switching law's parameters, or ``None`` for a circuit that never
         triggers.
+    storage
+        Whether j is a slow storage voltage (a rectifier's capacitor, time
+        constant c_store β), which the limit-cycle driver settles by
+        extrapolation (docs/circuits.md §5).
     """
 
     kind: str
@@ -237,6 +242,7 @@ class HybridCircuit:
     energy: FloatArray = field(default_factory=lambda: np.zeros((N_Z, N_Z)))
     transitions: tuple[Transition, ...] = ()
     switch: SwitchLaw | None = None
+    storage: bool = False
 
     def __post_init__(self) -> None:
         m = len(self.modes)
@@ -260,6 +266,14 @@ class HybridCircuit:
                 )
 
     @property
+    def rest_state_j(self) -> bool:
+        """Whether j is a state of mode 0 itself (it flows, or feeds v, there),
+        so that a run continued from a state keeps it; otherwise j lives only
+        in excursions (a closed switch) and a continued run starts it at 0."""
+        f = np.asarray(self.flow[0])
+        return bool(np.any(f[1] != 0.0) or f[0, 1] != 0.0)
+
+    @property
     def is_switched(self) -> bool:
         """Whether the switching law arms triggers on this circuit."""
         return self.switch is not None
@@ -267,6 +281,40 @@ class HybridCircuit:
     def flow_matrix(self, mode: int = 0) -> FloatArray:
         """F of ``mode``, shape (2, 4)."""
         return np.asarray(self.flow[mode], dtype=np.float64)
+
+
+def jump_loss_form(
+    reset: FloatArray, energy: FloatArray, harvest: FloatArray | None = None
+) -> FloatArray:
+    """The energy a jump dissipates, as a (3, 3) form on u⁻ = (v, j, 1).
+
+    A jump is instantaneous, so the flag does no work during it: what the
+    stored energy ½zᵀWz loses is either harvested or dissipated,
+    J_loss = ½(W̃ − RᵀWR) − J_harv with W̃ = diag(W, 0) on u (docs/model.md
+    (5.16)).
+
+    Parameters
+    ----------
+    reset
+        R, shape (2, 3).
+    energy
+        W, shape (2, 2).
+    harvest
+        J_harv, shape (3, 3), or ``None`` (nothing harvested at the jump).
+
+    Examples
+    --------
+    >>> inv = np.array([[-0.5, 0.0, 0.0], [0.0, 1.0, 0.0]])  # v -> -v/2
+    >>> jump_loss_form(inv, np.diag([2.0, 0.0]))[0, 0]  # (1 - 1/4) v²
+    np.float64(0.75)
+    """
+    r = np.asarray(reset, dtype=np.float64)
+    w = np.zeros((N_U, N_U))
+    w[:N_Z, :N_Z] = np.asarray(energy, dtype=np.float64)
+    form = 0.5 * (w - r.T @ w[:N_Z, :N_Z] @ r)
+    if harvest is not None:
+        form = form - np.asarray(harvest, dtype=np.float64)
+    return np.asarray(form)
 
 
 def pack(circuit: HybridCircuit) -> FloatArray:

@@ -96,11 +96,19 @@ class OdePropagator:
         return [ev_max, ev_min]
 
     def advance(
-        self, mode: int, t0: float, z0: _F, t_lim: float, peak: Peak | None = None
+        self,
+        mode: int,
+        t0: float,
+        z0: _F,
+        t_lim: float,
+        peak: Peak | None = None,
+        fresh: bool = False,
     ) -> Segment:
         """Propagate from ``t0`` in ``mode`` up to ``t_lim``, stopping earlier at
-        the mode's guard return or, with ``peak``, at the first extremum of v
-        the switching law accepts."""
+        the mode's guard return or crossing or, with ``peak``, at the first
+        extremum of v the switching law accepts; ``fresh``: the state was set
+        from outside (start, jump), so a crossing guard already past its
+        threshold fires at once."""
         ms = self.modes[mode]
         z0 = np.asarray(z0, dtype=float)
         n = len(ms.act)
@@ -110,8 +118,10 @@ class OdePropagator:
         n_ret = len(events)
         for _k, a in ms.crosses:
             w0 = self._w(ms, z0, t0, z0[ms.act])
-            if float(a @ w0) >= 0.0 and self._rate(ms, a, t0, w0) > 0.0:
-                # already at or past the threshold and rising: leave at once
+            if fresh and float(a @ w0) >= 0.0 and self._rate(ms, a, t0, w0) > 0.0:
+                # a state set from outside (start, jump) already at or past the
+                # threshold and rising: leave at once. After a crossing the state
+                # sits on the guard by construction, tangent to it: not checked.
                 return self._still(ms, t0, z0, _k)
             events.append(self._cross_event(ms, z0, a))
         n_guard = len(events)

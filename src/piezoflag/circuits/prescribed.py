@@ -242,7 +242,7 @@ def simulate_prescribed(
     method: str = "auto",
     accelerate: bool = True,
     v0: float = 0.0,
-    j0: float = 0.0,
+    j0: float | None = None,
     n_samples: int = 512,
     rtol: float = 1e-12,
     atol: float = 1e-15,
@@ -280,7 +280,10 @@ def simulate_prescribed(
         the periodic state is then verified by further plain cycles.
     v0, j0
         Initial state (v, j): voltage, and the second state (the storage
-        voltage of a rectified circuit, a branch current).
+        voltage of a rectified circuit, a branch current). ``j0=None``: 0, or,
+        for a circuit with a ``storage_voltage`` method (the DC circuits) under
+        a sine, its charge-balance value, so that the slow storage starts near
+        its periodic state (CIRCUITS.md §1.4).
     n_samples
         Samples per cycle of the returned time series.
     rtol, atol
@@ -343,6 +346,13 @@ def simulate_prescribed(
     tol = (1e-11 if periodic else 1e-6) if tol is None else tol
     check_range("tol", tol, low=0.0, high=1.0, low_open=True)
     check_range("v0", v0)
+    if j0 is None:
+        hint = getattr(circuit, "storage_voltage", None)
+        j0 = (
+            hint(omega=motion.omega, theta0=motion.theta0, u_star=u_star, ell=ell)
+            if callable(hint) and periodic
+            else 0.0
+        )
     check_range("j0", j0)
     check_range("rtol", rtol, low=1e-14, high=1e-3)
     check_range("atol", atol, low=0.0, high=1.0, low_open=True)
@@ -382,6 +392,9 @@ class _Run:
         self.t_stop = motion.t_end
         self.z = np.array(z0, dtype=float)
         self.mode = 0
+        # the state was set from outside (start, jump, extrapolation): a
+        # crossing guard already past its threshold fires at once
+        self.fresh = True
         self.e = np.zeros(3)  # cumulative harvested, input, loss
         self.ext = motion.extrema(self.t) if self.theta_trig else iter(())
         self.next_ext = next(self.ext, None)
@@ -435,6 +448,7 @@ class _Run:
         tr = sel[1]
         e_loss = float(self.e[2])
         v_before, loss = self._jump(tr)
+        self.fresh = True
         if self.prop.modes[tr.target].ret is None:  # an ideal jump
             self.sw_log.append([self.t, self.t, v_before, float(self.z[0]), loss])
         else:  # a resolved excursion begins
@@ -457,14 +471,14 @@ class _Run:
 
     # -- main loop -----------------------------------------------------------
     def _advance(self) -> Segment:
+        fresh, self.fresh = self.fresh, False
         if not self._armed(self.mode):
-            return self.prop.advance(
-                self.mode, self.t, self.z, min(self.next_b, self.t_stop)
-            )
+            t_lim = min(self.next_b, self.t_stop)
+            return self.prop.advance(self.mode, self.t, self.z, t_lim, fresh=fresh)
         t_ext = self.next_ext[0] if self.next_ext is not None else math.inf
         t_lim = min(t_ext, self.law.scheduled, self.next_b, self.t_stop)
         peak = self.law.accept if self.volt_trig else None
-        return self.prop.advance(self.mode, self.t, self.z, t_lim, peak)
+        return self.prop.advance(self.mode, self.t, self.z, t_lim, peak, fresh)
 
     def _events(self, seg: Segment, mode: int) -> None:
         """What ends a segment run in ``mode``: a guard return or crossing, an
@@ -540,24 +554,51 @@ class _Run:
         if self.n_good >= max(2, self.n_avg):
             self.converged = True
             return True
-        if accelerate and self.mode == 0 and len(hist_v) >= 3 and self.n_good == 0:
+        # not inside a resolved excursion (a closed switch), whose state is
+        # not on the cycle map's section
+        calm = self.prop.modes[self.mode].ret is None
+        if accelerate and calm and len(hist_v) >= 3 and self.n_good == 0:
             self._aitken(scale)
         return self.n_cycles >= n_periods
 
     def _aitken(self, scale: _F) -> None:
-        """Aitken's Δ² on the boundary state along its slowest component (the
-        voltage for the AC circuits, the storage voltage of a bridge): the
-        other component moves along the same direction."""
+        """Extrapolate the boundary state to the fixed point of the cycle map.
+
+        The map is affine between switchings, z_{n+1} = M z_n + b. When only v
+        moves between boundaries (the AC circuits) this is Aitken's Δ² on v.
+        When both states move (a resonant load, a bridge's storage), three
+        successive differences give M on their span, M [d₁ d₂] = [d₂ d₃], and
+        the fixed point z* = z₂ − (M − I)⁻¹ d₃ (minimal polynomial
+        extrapolation); collinear differences fall back to Δ² along the
+        dominant component."""
         hist_v, e = self.hist_v, self.e
         d1, d2 = hist_v[-2] - hist_v[-3], hist_v[-1] - hist_v[-2]
-        c = int(np.argmax(np.abs(d2) / scale))
-        o = 1 - c
-        if d2[c] - d1[c] != 0.0 and abs(d2[c]) > self.tol * scale[c]:
+        if abs(d2[1]) > 0.0 and len(hist_v) < 4:
+            return  # a second free state: wait for a third difference
+        new_z = None
+        if abs(d2[1]) > 0.0:
+            d0 = hist_v[-3] - hist_v[-4]
+            dd = np.column_stack([d0 / scale, d1 / scale])
+            det = float(np.linalg.det(dd))
+            if abs(det) > 1e-6 * np.linalg.norm(dd[:, 0]) * np.linalg.norm(dd[:, 1]):
+                m = np.column_stack([d1 / scale, d2 / scale]) @ np.linalg.inv(dd)
+                step = np.linalg.solve(m - np.eye(2), d2 / scale) * scale
+                new_z = hist_v[-2] - step
+        if new_z is None:
+            c = int(np.argmax(np.abs(d2) / scale))
+            o = 1 - c
+            if d2[c] - d1[c] == 0.0 or abs(d2[c]) <= self.tol * scale[c]:
+                return
             new = hist_v[-1][c] - d2[c] * d2[c] / (d2[c] - d1[c])
-            self.z[o] = hist_v[-1][o] + (new - hist_v[-1][c]) * d2[o] / d2[c]
-            self.z[c] = new
-            self.hist_v, self.prev_p = [self.z.copy()], None
-            self.snaps = [(self.t, e[0], e[1], e[2], self.stored(), len(self.sw_log))]
+            new_z = self.z.copy()
+            new_z[o] = hist_v[-1][o] + (new - hist_v[-1][c]) * d2[o] / d2[c]
+            new_z[c] = new
+        if not np.all(np.isfinite(new_z)):
+            return
+        self.z = np.asarray(new_z, dtype=float)
+        self.fresh = True
+        self.hist_v, self.prev_p = [self.z.copy()], None
+        self.snaps = [(self.t, e[0], e[1], e[2], self.stored(), len(self.sw_log))]
 
     # -- result ----------------------------------------------------------------
     def _series(self, m: int, dt: float, n_samples: int) -> tuple[_F, _F, _F]:

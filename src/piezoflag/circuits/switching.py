@@ -84,8 +84,9 @@ def canonical_trigger(name: Any) -> Any:
 def check_switch_options(c: Any) -> None:
     """Validate ``trigger``, ``switch_delay``, ``lockout`` and ``hysteresis``;
     store the canonical trigger name on the (frozen) parameters ``c``."""
-    check_choice("trigger", c.trigger, (*TRIGGERS, *TRIGGER_ALIASES))
-    object.__setattr__(c, "trigger", canonical_trigger(str(c.trigger)))
+    trig = canonical_trigger(c.trigger)
+    check_choice("trigger", trig, TRIGGERS)
+    object.__setattr__(c, "trigger", str(trig))
     check_range("switch_delay", c.switch_delay, low=0.0, high=1e3)
     check_range("lockout", c.lockout, low=0.0, high=1e3)
     check_range(

@@ -108,7 +108,7 @@ def simulate(
         if not np.all(np.isfinite(x0)):
             raise ValueError("x0 must be finite (got NaN or inf entries).")
         # energy integrals restart from zero; a closed switch cannot be resumed
-        x0 = system.layout.restart(x0)
+        x0 = system.layout.restart(x0, [c.rest_state_j for c in system.circuits])
     step, cycle = opts.step, opts.cycle
     fastest = stability_limit(system)
     auto_dt = default_time_step(system, fastest)

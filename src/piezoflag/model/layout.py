@@ -14,6 +14,7 @@ integrator, so that mean powers over whole cycles are exact to its order
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -120,10 +121,16 @@ class StateLayout:
         out[L_N] = self.n_state
         return out
 
-    def restart(self, x0: NDArray[np.float64]) -> NDArray[np.float64]:
-        """A state to continue from: the circuits' second states and the energy
-        integrals restart from zero (a run starts with every switch open)."""
+    def restart(
+        self, x0: NDArray[np.float64], keep_j: Sequence[bool] | None = None
+    ) -> NDArray[np.float64]:
+        """A state to continue from: the energy integrals restart from zero, and
+        so do the circuits' second states (a run starts with every switch
+        open), except those ``keep_j`` marks: a second state of the rest mode
+        itself (a storage voltage, an inductor current), which carries on."""
         x = np.array(x0, dtype=np.float64)
-        x[self.j0 : self.base] = 0.0
+        for p in range(self.n_pairs):
+            if keep_j is None or not keep_j[p]:
+                x[self.j0 + p] = 0.0
         x[self.base :] = 0.0
         return x

@@ -36,12 +36,14 @@ from typing import Any
 
 import numpy as np
 
+from piezoflag.circuits.switching import canonical_trigger
 from piezoflag.errors import PiezoflagError
 
 __all__ = [
     "FINGERPRINT_KEYS",
     "ScanResult",
     "StoreDamagedError",
+    "canonical_fingerprint",
     "fingerprint_digest",
     "point_checksum",
     "scan",
@@ -437,3 +439,20 @@ def describe_points(
         parts.append("(" + ", ".join(f"{n}={v[i]!r}" for n, v, i in pairs) + ")")
     more = f", ... ({len(idx)} points)" if len(idx) > 3 else ""
     return ", ".join(parts) + more
+
+
+def canonical_fingerprint(stored: dict[str, Any]) -> dict[str, Any]:
+    """A stored fingerprint with its old spellings read as today's (the trigger
+    ``"theta"`` is ``"pair"``, :data:`piezoflag.circuits.switching.TRIGGER_ALIASES`),
+    so that a store written before a rename still resumes. The stored
+    fingerprint itself, and its digest, are left untouched."""
+    params = stored.get("parameters")
+    if not isinstance(params, Mapping) or not isinstance(params.get("pairs"), list):
+        return stored
+    pairs = [
+        {k: canonical_trigger(v) if k == "trigger" else v for k, v in d.items()}
+        if isinstance(d, Mapping)
+        else d
+        for d in params["pairs"]
+    ]
+    return {**stored, "parameters": {**params, "pairs": pairs}}

@@ -63,10 +63,10 @@ import numpy as np
 import xarray as xr
 import zarr
 
-from piezoflag.circuits.switching import canonical_trigger
 from piezoflag.sweeps.integrity import (
     ScanResult,
     StoreDamagedError,
+    canonical_fingerprint,
     checked_names,
     describe_points,
     fill_checksums,
@@ -400,8 +400,8 @@ class SweepStore:
         self.consolidate()
 
     def _incompatibility(self, stored: dict[str, Any]) -> list[str]:
-        want = self.fingerprint
-        stored = _canonical_fingerprint(stored)
+        want = canonical_fingerprint(self.fingerprint)
+        stored = canonical_fingerprint(stored)
         out = []
         if stored.get("format") != want["format"]:
             out.append(
@@ -784,20 +784,3 @@ def open_store(
     if s.fingerprint.get("optimum") is not None:
         ds.attrs["optimum"] = json.dumps(s.fingerprint["optimum"])
     return ds
-
-
-def _canonical_fingerprint(stored: dict[str, Any]) -> dict[str, Any]:
-    """A stored fingerprint with its old spellings read as today's (the trigger
-    ``"theta"`` is ``"pair"``, :data:`piezoflag.circuits.switching.TRIGGER_ALIASES`),
-    so that a store written before a rename still resumes. The stored
-    fingerprint itself, and its digest, are left untouched."""
-    params = stored.get("parameters")
-    if not isinstance(params, Mapping) or not isinstance(params.get("pairs"), list):
-        return stored
-    pairs = [
-        {k: canonical_trigger(v) if k == "trigger" else v for k, v in d.items()}
-        if isinstance(d, Mapping)
-        else d
-        for d in params["pairs"]
-    ]
-    return {**stored, "parameters": {**params, "pairs": pairs}}

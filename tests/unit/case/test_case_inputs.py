@@ -122,7 +122,7 @@ WRONG_TYPES = [
     ),
     (
         f"[[pairs]]\ncircuit = 'sshi'\n{AB}trigger = [1]\n",
-        ["trigger must be one of 'theta', 'voltage'", "[1] of type list"],
+        ["trigger must be one of 'pair', 'tip', 'voltage'", "[1] of type list"],
     ),
     (
         f"[[pairs]]\ncircuit = 'sshi-rlc'\n{AB}substeps = 6.5\n",

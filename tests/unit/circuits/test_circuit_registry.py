@@ -36,12 +36,27 @@ INTERFACE = (
 
 
 def test_registry_names_and_union() -> None:
-    assert CIRCUIT_KINDS == {
-        "standard": StandardCircuit,
-        "sshi": SSHICircuit,
-        "sshi-rlc": SSHIRLCCircuit,
-    }
+    assert list(CIRCUIT_KINDS) == [
+        "standard",
+        "sshi",
+        "sshi-rlc",
+        "standard-dc",
+        "sshi-dc",
+        "sshi-series",
+        "sece",
+        "rl-parallel",
+        "rl-series",
+    ]
+    assert CIRCUIT_KINDS["standard"] is StandardCircuit
+    assert CIRCUIT_KINDS["sshi"] is SSHICircuit
+    assert CIRCUIT_KINDS["sshi-rlc"] is SSHIRLCCircuit
     assert set(typing.get_args(Circuit)) == set(CIRCUIT_KINDS.values())
+
+
+def _freq_kw(c) -> dict:
+    """The resonant loads' weak-coupling power depends on ω as well as on x
+    (docs/resonant.md §3): they take ``omega=``."""
+    return {"omega": 1.3} if c.kind.startswith("rl-") else {}
 
 
 @pytest.mark.parametrize("kind", sorted(CIRCUIT_KINDS))
@@ -69,13 +84,17 @@ def test_registered_class_behaviour(kind: str) -> None:
     assert h.coupling == pytest.approx(0.065 / 14.5, rel=1e-15)
     d = c.describe()
     assert isinstance(d, dict) and json.loads(json.dumps(d)) == d
-    x0 = c.optimal_x()
+    kw = _freq_kw(c)
+    x0 = c.optimal_x(**kw)
     assert x0 > 0
-    p0 = c.normalised_power(x0)
+    p0 = c.normalised_power(x0, **kw)
     for x in (0.9 * x0, 1.1 * x0, 0.5 * x0, 2.0 * x0):
-        assert c.normalised_power(x) < p0
+        if kind == "sece":  # SECE's power is the same at every load
+            assert c.normalised_power(x) == pytest.approx(p0, rel=1e-15)
+        else:
+            assert c.normalised_power(x, **kw) < p0
     xs = np.array([0.5, 1.0, 2.0])
-    assert np.shape(c.normalised_power(xs)) == (3,)
+    assert np.shape(c.normalised_power(xs, **kw)) == (3,)
     p = c.closed_form(omega=1.0, theta0=0.2, u_star=14.5, ell=1.0)
     assert p is not None and p > 0
     deck = c.netlist(omega=1.0, theta0=0.2)
