@@ -119,7 +119,7 @@ def test_reproduce_report(quick_dir, cli):
     assert all(c["verdict"] != "not evaluated" for c in claims)
     verdict = {c["id"]: c["verdict"] for c in claims}
     # measured, stable verdicts (see the report for the numbers)
-    assert verdict["C1"] == "reproduced" and verdict["C9"] == "reproduced"
+    assert verdict["C1"] == "partly reproduced" and verdict["C9"] == "reproduced"
 
 
 def test_invalid_points_are_marked(quick_dir):

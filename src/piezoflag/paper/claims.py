@@ -1,33 +1,62 @@
 """The seed paper's claims, measured on the figure datasets.
 
 Each claim C1–C10 of [SSHI16] is evaluated from the datasets of
-:mod:`piezoflag.figures` (or, for C9, from the paper's Table 2) and gets a
-verdict: ``reproduced``, ``partly reproduced`` or ``differs``, with the
-measured numbers and the reason. The acceptance criteria are fixed here, in
-:data:`CRITERIA`, from the paper's own wording ("about 2×", "≈ 0.9", ...),
-before and independently of what the model gives: the model is never tuned to
-a claim.
+:mod:`piezoflag.figures` (or, for C9, from the paper's Table 2) and gets one of
+the verdicts of :data:`VERDICTS`, with the measured numbers and the reason. The
+acceptance criteria are fixed here, in :data:`CRITERIA`, from the paper's own
+wording ("about 2×", "≈ 0.9", ...), independently of what the model gives: the
+model is never tuned to a claim.
 """
 
 from __future__ import annotations
 
+import json
 import math
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
-__all__ = ["CRITERIA", "Claim", "evaluate_claims", "table2_groups"]
+from piezoflag.paper.metrics import (
+    extremum_onsets,
+    harmonic_amplitudes,
+    post_switch_hf_ratio,
+    prescribed_sshi_gain,
+    switch_onsets,
+)
+from piezoflag.paper.optima import unconverged_electrodes
+
+__all__ = ["CRITERIA", "VERDICTS", "Claim", "evaluate_claims", "table2_groups"]
+
+#: The verdicts, in report order, and what each means. Every claim gets one.
+VERDICTS: dict[str, str] = {
+    "reproduced": "every part of the criterion holds",
+    "partly reproduced": "the effect is there but its size is outside the "
+    "criterion's band (C1), or some parts of a compound claim hold and others "
+    "do not (C4, C7)",
+    "differs": "the criterion fails",
+    "not evaluated": "the figure data behind the claim was not computed",
+}
+
+#: Window after each switch (in flapping periods) and the HF power-density ratio
+#: above which the high-frequency content of C4 counts as "near the switches".
+C4_WINDOW, C4_NEAR_RATIO = 0.05, 1.5
 
 #: Acceptance criteria of the verdicts, with the paper's wording they encode.
 CRITERIA: dict[str, str] = {
-    "C1": "'increase of about 100 %': SSHI/standard max-efficiency ratio in [1.6, 2.4]",
+    "C1": "'increase of about 100 %': reproduced if the SSHI/standard "
+    "max-efficiency ratio is in [1.8, 2.2] (a gain of +80 to +120 %), partly "
+    "reproduced if it is in [1.5, 3.0] (within a factor 2 of the claimed gain)",
     "C2": "SSHI beta_opt > standard beta_opt, and standard beta_opt within 15 % of 0.9",
     "C3": "'dynamics unchanged' at alpha = 0.05: |A_SSHI/A_std - 1| and "
     "|f_SSHI/f_std - 1| below 1 %",
     "C4": "at alpha = 0.5, 'reduction of the flapping amplitude': A_SSHI/A_std < 0.98 "
     "(at the paper's beta and at each circuit's optimal beta); 'high-frequency "
-    "components': energy of d theta(L)/dt above 3f at least 2x the standard one",
+    "components': energy of d theta(L)/dt above 3f at least 2x the standard one; "
+    "'near the switching event': the power density of that high-passed signal "
+    f"in the {C4_WINDOW:g} T after each switch at least {C4_NEAR_RATIO:g}x its "
+    "density over the rest of the cycle (Fig. 3 series; the standard run, "
+    "without switches, is measured at its theta(L) extrema as a control)",
     "C5": "energy per cycle P_e T larger at alpha = 0.5 than at alpha = 0.05, "
     "both circuits",
     "C6": "relative SSHI gain at the largest alpha below that at the smallest, and "
@@ -139,37 +168,108 @@ def _claim(
     )
 
 
-def _c1_c2(ds: Any) -> list[Claim]:
-    e = {str(c): _f(ds.opt_efficiency.sel(circuit=c)) for c in ds.circuit.values}
-    b = {str(c): _f(ds.opt_beta.sel(circuit=c)) for c in ds.circuit.values}
-    ratio = e["sshi_rlc"] / e["standard"]
-    ratio_ideal = e["sshi"] / e["standard"]
+def _waveform(datasets: dict[str, Any]) -> tuple[str, Any, Any, int] | None:
+    """θ(L, t) of a standard run at weak coupling, for the prescribed-motion gain.
+
+    Fig. 1(d)'s open-circuit run (α = 0.065, no current) is the closest to the
+    uncoupled cycle of Fig. 2; Fig. 3's α = 0.05 run is the fallback.
+    """
+    if "1d" in datasets:
+        d = datasets["1d"].sel(circuit="standard")
+        label = "Fig. 1d, standard, open circuit, alpha = 0.065"
+    elif "3" in datasets:
+        d = _run(datasets["3"], "standard", 0.05)
+        label = f"Fig. 3, standard, alpha = 0.05, beta = {_f(d.beta):g}"
+    else:
+        return None
+    t, th = np.asarray(d.t.values, float), np.asarray(d.theta.values, float)
+    return label, t, th, round((t[-1] - t[0]) / _f(d.period))
+
+
+def _inversion(ds: Any) -> float:
+    """γ of the Fig. 2 SSHI runs, from the dataset's parameters."""
+    from piezoflag.circuits.sshi import inversion_from_q_i
+    from piezoflag.paper.constants import Q_I
+
+    try:
+        return float(json.loads(ds.attrs["parameters"])["sshi_rlc"]["inversion"])
+    except (KeyError, TypeError, ValueError):
+        return inversion_from_q_i(Q_I)
+
+
+def _c1(ds: Any, wave: tuple[str, Any, Any, int] | None) -> Claim:
+    """C1, with the gap to the sinusoidal closed form split into its causes."""
     from piezoflag.circuits.sshi import sshi_max_power_ratio
 
-    weak = sshi_max_power_ratio(math.exp(-math.pi / 3.8))
-    ok1 = 1.6 <= ratio <= 2.4
-    c1 = _claim(
-        "C1",
-        {
-            "eta_max standard": e["standard"],
-            "eta_max SSHI (Gamma=180)": e["sshi_rlc"],
-            "ratio (Gamma=180)": ratio,
-            "ratio (ideal inversion)": ratio_ideal,
-            "weak-coupling closed form": weak,
-        },
-        ok1,
-        f"measured ratio {ratio:.3f} ({'inside' if ok1 else 'outside'} [1.6, 2.4]). "
-        f"The closed form for a sinusoidal Delta theta gives {weak:.3f}; the standard "
-        "optimum matches its closed form (Fig. 2), the SSHI one falls below it. The "
-        "gap is the non-sinusoidal waveform of the large-amplitude cycle (A = 0.71), "
-        "not the coupling: the coupled SSHI/standard power ratio equals that of the "
-        "prescribed-motion circuit driven by the simulated theta(L, t) itself to "
-        "0.2 % (at beta = 3: 3.24, against 3.52 for a sine), and near threshold "
-        "(U* = 13, A = 0.18) it matches the sinusoidal closed form to 0.9 % "
-        "(tests/validation/test_coupled_circuits.py::test_weak_coupling_sshi_gain).",
+    e = {str(c): _f(ds.opt_efficiency.sel(circuit=c)) for c in ds.circuit.values}
+    ratio = e["sshi_rlc"] / e["standard"]
+    gamma = _inversion(ds)
+    closed = sshi_max_power_ratio(gamma)
+    meas: dict[str, Any] = {
+        "eta_max standard": e["standard"],
+        "eta_max SSHI (Gamma=180)": e["sshi_rlc"],
+        "ratio (Gamma=180)": ratio,
+        "SSHI gain [%]": 100 * (ratio - 1),
+        "ratio (ideal inversion)": e["sshi"] / e["standard"],
+        "weak coupling, sinusoidal theta(L)": closed,
+    }
+    # each optimum against the weak-coupling closed form on the uncoupled
+    # cycle's first harmonic (Fig. 2's dotted curves)
+    weak = {
+        c: _f(ds.opt_efficiency.sel(circuit=c))
+        / float(np.max(ds.weak_efficiency.sel(circuit=c).values))
+        for c in ("standard", "sshi_rlc")
+    }
+    meas["eta_max/closed form, standard and SSHI"] = [
+        weak["standard"],
+        weak["sshi_rlc"],
+    ]
+    why = (
+        f"The closed form for a sinusoidal theta(L) gives {closed:.3f} "
+        f"({100 * (closed - 1):+.0f} %). Against their closed forms on the "
+        "uncoupled cycle's first harmonic (Fig. 2, dotted), the standard optimum "
+        f"is at {weak['standard']:.3f} and the SSHI one at {weak['sshi_rlc']:.3f}."
     )
+    if wave is not None:
+        label, t, th, k = wave
+        try:
+            w_all = prescribed_sshi_gain(t, th, gamma, n_cycles=k)
+            w13 = prescribed_sshi_gain(t, th, gamma, n_cycles=k, harmonics=(1, 3))
+        except ValueError as err:  # not two extrema per cycle: no SSHI gain
+            wave = None
+            why += f" The prescribed-motion gain was not computed ({err})"
+    if wave is not None:
+        h1, h3 = harmonic_amplitudes(t, th, n_cycles=k, orders=(1, 3))
+        meas |= {
+            "weak coupling, simulated theta(L)": w_all,
+            "weak coupling, 1st + 3rd harmonics": w13,
+            "|Theta_3/Theta_1|": h3 / h1,
+        }
+        share = (closed - w_all) / (closed - ratio) if closed != ratio else math.nan
+        why += (
+            " The prescribed-motion (weak-coupling) gain on the simulated "
+            f"theta(L, t) itself ({label}) is {w_all:.3f}, and {w13:.3f} with its "
+            f"1st and 3rd harmonics only (|Theta_3/Theta_1| = {h3 / h1:.3f}): the "
+            "non-sinusoidal waveform of the large-amplitude cycle, mainly its third "
+            f"harmonic, accounts for {100 * share:.0f} % of the gap to "
+            f"{closed:.3f}; the coupling feedback (coupled ratio over the "
+            f"prescribed-motion one) changes it by {100 * (ratio / w_all - 1):+.2f} %."
+        )
+    ok = 1.8 <= ratio <= 2.2
+    return _claim(
+        "C1",
+        meas,
+        ok,
+        f"SSHI gives {100 * (ratio - 1):+.0f} %, the paper says about +100 % "
+        f"(eta_max ratio {ratio:.3f}). " + why,
+        partly=1.5 <= ratio <= 3.0,
+    )
+
+
+def _c2(ds: Any) -> Claim:
+    b = {str(c): _f(ds.opt_beta.sel(circuit=c)) for c in ds.circuit.values}
     ok2 = b["sshi_rlc"] > b["standard"] and abs(b["standard"] / 0.9 - 1) <= 0.15
-    c2 = _claim(
+    return _claim(
         "C2",
         {
             "beta_opt standard": b["standard"],
@@ -184,7 +284,6 @@ def _c1_c2(ds: Any) -> list[Claim]:
         f"standard optimum {b['standard']:.3f} vs paper 0.9; SSHI optimum "
         f"{b['sshi_rlc']:.3f} (the paper's Fig. 3 uses beta = 4 for SSHI).",
     )
-    return [c1, c2]
 
 
 def _run(ds3: Any, kind: str, alpha: float) -> Any:
@@ -205,45 +304,7 @@ def _c3_c5(ds3: Any, ds4: Any | None) -> list[Claim]:
         "at alpha = 0.05 (paper's beta: 0.9 standard, 4 SSHI) amplitude and "
         f"frequency differ by {100 * da:.2f} % and {100 * df:.2f} %.",
     )
-    ar = _f(r5.amplitude / s5.amplitude)
-    hf = _f(r5.hf_theta_dot / s5.hf_theta_dot)
-    meas: dict[str, Any] = {
-        "A_SSHI/A_std (beta 4 / 0.9)": ar,
-        "HF(theta_dot) SSHI": _f(r5.hf_theta_dot),
-        "HF(theta_dot) std": _f(s5.hf_theta_dot),
-        "HF ratio": hf,
-        "HF(theta) ratio": _f(r5.hf_theta / s5.hf_theta),
-    }
-    ar_opt = math.nan
-    if ds4 is not None and np.any(np.abs(ds4.alpha.values - 0.5) < 1e-9):
-        d = ds4.sel(alpha=0.5, electrode="full")
-        ar_opt = _f(
-            d.amplitude.sel(circuit="sshi_rlc") / d.amplitude.sel(circuit="standard")
-        )
-        meas["A_SSHI/A_std (each at its optimal beta)"] = ar_opt
-        meas["beta_opt std, SSHI"] = [
-            _f(d.beta.sel(circuit="standard")),
-            _f(d.beta.sel(circuit="sshi_rlc")),
-        ]
-    amp_ok = ar < 0.98 and (math.isnan(ar_opt) or ar_opt < 0.98)
-    hf_ok = hf >= 2.0
-    c4 = _claim(
-        "C4",
-        meas,
-        amp_ok and hf_ok,
-        f"high-frequency content {'reproduced' if hf_ok else 'not reproduced'} "
-        f"(energy of theta_dot(L) above 3f is {hf:.1f}x the standard one, visible "
-        f"near the switches in Fig. 3c); amplitude reduction "
-        f"{'reproduced' if amp_ok else 'not reproduced'}: A_SSHI/A_std = {ar:.4f}"
-        + (
-            f" at the paper's beta, {ar_opt:.4f} at the optimal betas"
-            if math.isfinite(ar_opt)
-            else ""
-        )
-        + ": the switching torque does not reduce the saturated amplitude in "
-        "this model (A changes by well under 1 % between circuits at alpha = 0.5).",
-        partly=hf_ok or amp_ok,
-    )
+    c4 = _c4(s5, r5, ds4)
     e = {
         k: _f(d.energy_harvested)
         for k, d in (
@@ -269,6 +330,82 @@ def _c3_c5(ds3: Any, ds4: Any | None) -> list[Claim]:
         "load).",
     )
     return [c3, c4, c5]
+
+
+def _hf_after(d: Any, onsets: Any, window: float) -> float:
+    """:func:`post_switch_hf_ratio` of θ̇(L) of one Fig. 3 run."""
+    t, x = np.asarray(d.t.values, float), np.asarray(d.theta_dot.values, float)
+    k = round((t[-1] - t[0]) / _f(d.period))
+    return post_switch_hf_ratio(t, x, onsets, n_cycles=k, window=window)
+
+
+def _c4(s5: Any, r5: Any, ds4: Any | None) -> Claim:
+    """C4 at α = 0.5: amplitude, HF content, and HF content near the switches.
+
+    "Near the switches": the SSHI run's switches are its voltage jumps; the
+    standard run, without switches, is measured after its θ(L) extrema (where
+    SSHI switches) as a control. The SSHI ratio is also given for half and
+    twice the criterion's window, since it depends on the window.
+    """
+    ar = _f(r5.amplitude / s5.amplitude)
+    hf = _f(r5.hf_theta_dot / s5.hf_theta_dot)
+    on = switch_onsets(np.asarray(r5.v.values))
+    near = {w: _hf_after(r5, on, w) for w in (C4_WINDOW / 2, C4_WINDOW, 2 * C4_WINDOW)}
+    ctrl = _hf_after(s5, extremum_onsets(np.asarray(s5.theta_dot.values)), C4_WINDOW)
+    meas: dict[str, Any] = {
+        "A_SSHI/A_std (beta 4 / 0.9)": ar,
+        "HF(theta_dot) SSHI": _f(r5.hf_theta_dot),
+        "HF(theta_dot) std": _f(s5.hf_theta_dot),
+        "HF ratio": hf,
+        "HF(theta) ratio": _f(r5.hf_theta / s5.hf_theta),
+    }
+    meas |= {f"HF after switch/elsewhere SSHI ({w:g} T)": r for w, r in near.items()}
+    meas[f"HF after switch/elsewhere std (control) ({C4_WINDOW:g} T)"] = ctrl
+    ar_opt = math.nan
+    if ds4 is not None and np.any(np.abs(ds4.alpha.values - 0.5) < 1e-9):
+        d = ds4.sel(alpha=0.5, electrode="full")
+        ar_opt = _f(
+            d.amplitude.sel(circuit="sshi_rlc") / d.amplitude.sel(circuit="standard")
+        )
+        meas["A_SSHI/A_std (each at its optimal beta)"] = ar_opt
+        meas["beta_opt std, SSHI"] = [
+            _f(d.beta.sel(circuit="standard")),
+            _f(d.beta.sel(circuit="sshi_rlc")),
+        ]
+    amp_ok = ar < 0.98 and (math.isnan(ar_opt) or ar_opt < 0.98)
+    hf_ok = hf >= 2.0
+    near_ok = hf_ok and near[C4_WINDOW] >= C4_NEAR_RATIO
+    others = ", ".join(
+        f"{r:.2f} over {w:g} T" for w, r in near.items() if w != C4_WINDOW
+    )
+    parts = [amp_ok, hf_ok, near_ok]
+    return _claim(
+        "C4",
+        meas,
+        all(parts),
+        f"high-frequency content {'reproduced' if hf_ok else 'not reproduced'} "
+        f"(energy of theta_dot(L) above 3f is {hf:.1f}x the standard one); "
+        f"near the switches {'reproduced' if near_ok else 'not reproduced'}: its "
+        f"power density in the {C4_WINDOW:g} T after each switch is "
+        f"{near[C4_WINDOW]:.2f}x that over the rest of the cycle ({others}; the "
+        f"standard run at the same phase, without switches: {ctrl:.2f}); "
+        f"amplitude reduction {'reproduced' if amp_ok else 'not reproduced'}: "
+        f"A_SSHI/A_std = {ar:.4f}"
+        + (
+            f" at the paper's beta, {ar_opt:.4f} at the optimal betas"
+            if math.isfinite(ar_opt)
+            else ""
+        )
+        + (
+            ""
+            if amp_ok
+            else ": the switching torque does not reduce the saturated amplitude "
+            f"in this model (A changes by {100 * abs(ar - 1):.2f} % between "
+            "circuits at alpha = 0.5)"
+        )
+        + ".",
+        partly=any(parts),
+    )
 
 
 def _c6_c7_c10(ds4: Any) -> list[Claim]:
@@ -310,9 +447,19 @@ def _c6_c7_c10(ds4: Any) -> list[Claim]:
         for x in a
         for c in ds4.circuit.values
     ]
+    bad = unconverged_electrodes(ds4)
+    n_opt = ds4.sizes["alpha"] * ds4.sizes["circuit"]
+    unconv = (
+        f" The electrode search is not converged: {len(bad)} of the {n_opt} optima "
+        "keep the weak-coupling predictor's length exactly (see 'Electrode "
+        "search'), so the optimal-electrode efficiencies are lower bounds"
+        if bad
+        else ""
+    )
     c7 = _claim(
         "C7",
         {
+            "optima keeping the predictor's length": f"{len(bad)} of {n_opt}",
             "eta_opt/eta_full standard": rat["standard"],
             "eta_opt/eta_full SSHI": rat["sshi_rlc"],
             "gain change [points]": 100 * dgain,
@@ -328,7 +475,8 @@ def _c6_c7_c10(ds4: Any) -> list[Claim]:
         "search is local at strong coupling). At weak coupling the predictor "
         "(MODEL 6.4) gives the same optimal electrode and the same gain factor "
         "for both circuits, so the relative SSHI gain is expected to stay nearly "
-        "unchanged.",
+        "unchanged."
+        + (unconv and unconv + " and the gain change is uncertain in both directions."),
         partly=improved,
     )
     allr = [r for v in rat.values() for r in v]
@@ -348,7 +496,8 @@ def _c6_c7_c10(ds4: Any) -> list[Claim]:
         },
         ok10,
         f"measured gain factors {min(allr):.2f}-{max(allr):.2f} "
-        f"(weak-coupling predictor {pg[0]:.2f}).",
+        f"(weak-coupling predictor {pg[0]:.2f})."
+        + (unconv and unconv + ", and so are these gain factors."),
     )
     return [c6, c7, c10]
 
@@ -403,7 +552,8 @@ def evaluate_claims(datasets: dict[str, Any]) -> list[Claim]:
     """
     out: dict[str, Claim] = {"C9": _c9()}
     if "2" in datasets:
-        out |= {c.id: c for c in _c1_c2(datasets["2"])}
+        out["C1"] = _c1(datasets["2"], _waveform(datasets))
+        out["C2"] = _c2(datasets["2"])
     if "3" in datasets:
         out |= {c.id: c for c in _c3_c5(datasets["3"], datasets.get("4"))}
     if "4" in datasets:

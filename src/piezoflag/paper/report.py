@@ -3,8 +3,9 @@
 :func:`reproduce` runs :func:`piezoflag.figures.make_figure` for each figure,
 evaluates the claims with :func:`piezoflag.claims.evaluate_claims` and writes
 ``report.md`` (relative image links) and ``report.html`` (images inline as
-base64), with the claims table, the resolution, the runtimes and a list of
-every run outside the model's validity or not saturated.
+base64), with the claims table, the resolution, the runtimes, the validity
+rule and the largest tip slope reached, a list of every run outside the model's
+validity or not saturated, and the convergence notes of the electrode search.
 """
 
 from __future__ import annotations
@@ -19,11 +20,22 @@ from typing import Any
 import numpy as np
 
 from piezoflag._version import __version__
-from piezoflag.analysis.limit_cycle import CONVENTIONS
-from piezoflag.paper.claims import Claim, evaluate_claims
+from piezoflag.analysis.limit_cycle import (
+    CONVENTIONS,
+    VALID_MAX_AMPLITUDE,
+    VALID_MAX_TIP_SLOPE,
+)
+from piezoflag.paper.claims import VERDICTS, Claim, evaluate_claims
 from piezoflag.paper.figures import FIGURES, make_figure
+from piezoflag.paper.optima import electrode_search_notes
 
-__all__ = ["reproduce", "write_report"]
+__all__ = ["SPEC_MAX_TIP_SLOPE", "reproduce", "write_report"]
+
+#: Tip slope at which the spec (spec/MODEL.md §8.3) ends the cubic model's
+#: range ("tip slope ≳ 0.6, or A approaching L"). The validity flag of the runs
+#: uses :data:`~piezoflag.analysis.limit_cycle.VALID_MAX_TIP_SLOPE` instead, so
+#: the report states both and the largest slope reached.
+SPEC_MAX_TIP_SLOPE = 0.6
 
 _CAPTIONS = {
     "1d": "Fig. 1(d): v(t) and theta(L,t) for standard and SSHI loads in open circuit "
@@ -70,6 +82,59 @@ def _flag_summary(name: str, ds: Any) -> list[str]:
     return lines
 
 
+def _coords(ds: Any, var: str, ix: tuple[int, ...]) -> str:
+    """``(dim=value, ...)`` of one point of ``ds[var]``."""
+    dims = ds[var].dims
+    return (
+        "("
+        + ", ".join(
+            f"{d}={ds[d].values[i]}" if d in ds.coords else f"{d}={i}"
+            for d, i in zip(dims, ix, strict=True)
+        )
+        + ")"
+    )
+
+
+def _slope_summary(datasets: dict[str, Any]) -> list[str]:
+    """The validity rule used, the spec's range and the largest tip slope reached.
+
+    Every run of every dataset that stores ``tip_slope_max`` counts (the β
+    scans, the optima, the time-series runs).
+    """
+    lines = [
+        f"Validity rule used: max tip slope |y'(1)| <= {VALID_MAX_TIP_SLOPE:g} and "
+        f"peak-to-peak A <= {VALID_MAX_AMPLITUDE:g} (VALID_MAX_TIP_SLOPE, "
+        "VALID_MAX_AMPLITUDE in piezoflag.analysis.limit_cycle). The spec "
+        "(MODEL.md §8.3) ends the cubic model's range at a tip slope of about "
+        f"{SPEC_MAX_TIP_SLOPE:g}: runs above {SPEC_MAX_TIP_SLOPE:g} pass the rule "
+        "used but are outside the spec's stated range."
+    ]
+    best: tuple[float, str] | None = None
+    n_all = n_above = 0
+    for name, ds in datasets.items():
+        if "tip_slope_max" not in ds:
+            continue
+        vals = np.asarray(ds["tip_slope_max"].values, dtype=float)
+        fin = np.isfinite(vals)
+        n_all += int(fin.sum())
+        n_above += int((vals[fin] > SPEC_MAX_TIP_SLOPE).sum())
+        if not fin.any():
+            continue
+        ix = np.unravel_index(int(np.nanargmax(vals)), vals.shape)
+        where = f"Fig. {name} {_coords(ds, 'tip_slope_max', tuple(map(int, ix)))}"
+        if best is None or vals[ix] > best[0]:
+            best = (float(vals[ix]), where)
+    if best is None:
+        lines.append("No dataset of this report stores the tip slope of its runs.")
+        return lines
+    lines.append(
+        f"Largest tip slope across the {n_all} runs of this report: {best[0]:.3f}, "
+        f"at {best[1]}; {n_above} of {n_all} runs have a tip slope above "
+        f"{SPEC_MAX_TIP_SLOPE:g}, outside the spec's stated range."
+    )
+    return lines
+
+
 def _md_table(claims: list[Claim]) -> str:
     rows = ["| # | claim (paper) | piezoflag measured | verdict |", "|---|---|---|---|"]
     for c in claims:
@@ -89,11 +154,11 @@ def write_report(
         The two files.
     """
     outdir = Path(out)
-    counts = {
-        v: sum(c.verdict == v for c in claims)
-        for v in ("reproduced", "partly reproduced", "differs", "not evaluated")
-    }
+    counts = {v: sum(c.verdict == v for c in claims) for v in VERDICTS}
     flags = [ln for n, ds in datasets.items() for ln in _flag_summary(n, ds)]
+    slopes = _slope_summary(datasets)
+    search = electrode_search_notes(datasets["4"]) if "4" in datasets else []
+    legend = "; ".join(f"*{v}*: {m}" for v, m in VERDICTS.items())
     md = [
         "# piezoflag reproduction of Piñeirua et al. (2016), "
         "*Synchronized switch harvesting applied to piezoelectric flags*",
@@ -105,6 +170,8 @@ def write_report(
         "full-length electrode unless stated.",
         "",
         "Verdicts: " + ", ".join(f"{v}: {n}" for v, n in counts.items() if n) + ".",
+        "",
+        f"Grades: {legend}.",
         "",
         "## Claims",
         "",
@@ -120,7 +187,13 @@ def write_report(
             "",
         ]
     md += ["## Runs outside the model's validity", ""]
-    md += [f"- {ln}" for ln in flags] or ["- none: every run is valid and saturated."]
+    md += [f"{ln}  " for ln in slopes[:-1]] + [slopes[-1], ""]
+    md += [f"- {ln}" for ln in flags] or [
+        "- no run is flagged by the rule used: every run passes it (and has not "
+        "blown up) and is saturated."
+    ]
+    if search:
+        md += ["", "## Electrode search", ""] + [f"- {ln}" for ln in search]
     md += ["", "## Figures", ""]
     for name in datasets:
         sec = meta["figure_seconds"].get(name, float("nan"))
@@ -159,9 +232,19 @@ def write_report(
             f"</b></td><td>{esc(c.reason)}<br><i>criterion: {esc(c.criterion)}</i>"
             "</td></tr>"
         )
-    h.append("</table><h2>Runs outside the model's validity</h2><ul>")
-    h += [f"<li>{esc(ln)}</li>" for ln in flags] or ["<li>none</li>"]
-    h.append("</ul><h2>Figures</h2>")
+    h.append("</table><p>" + esc(legend.replace("*", "")) + ".</p>")
+    h.append("<h2>Runs outside the model's validity</h2>")
+    h += [f"<p>{esc(ln)}</p>" for ln in slopes]
+    h.append("<ul>")
+    h += [f"<li>{esc(ln)}</li>" for ln in flags] or [
+        "<li>none flagged by the rule used</li>"
+    ]
+    h.append("</ul>")
+    if search:
+        h.append("<h2>Electrode search</h2><ul>")
+        h += [f"<li>{esc(ln)}</li>" for ln in search]
+        h.append("</ul>")
+    h.append("<h2>Figures</h2>")
     for name in datasets:
         png = outdir / f"fig{name}.png"
         if png.is_file():

@@ -1,19 +1,27 @@
-"""The claims report (paper/report.py): the markdown table, the list of
-invalid or unsaturated runs, and report.md/report.html written from a
-hand-made claims list and tiny datasets (no figure is computed)."""
+"""The claims report (paper/report.py): the markdown table, the grades, the
+validity rule with the largest tip slope reached, the list of invalid or
+unsaturated runs, the electrode-search notes, and report.md/report.html written
+from a hand-made claims list and tiny datasets (no figure is computed)."""
 
 from __future__ import annotations
 
 import base64
+import html
 import json
 
 import numpy as np
 import xarray as xr
 
 from piezoflag._version import __version__
-from piezoflag.analysis.limit_cycle import CONVENTIONS
-from piezoflag.paper.claims import Claim
-from piezoflag.paper.report import _flag_summary, _md_table, write_report
+from piezoflag.analysis.limit_cycle import CONVENTIONS, VALID_MAX_TIP_SLOPE
+from piezoflag.paper.claims import VERDICTS, Claim
+from piezoflag.paper.report import (
+    SPEC_MAX_TIP_SLOPE,
+    _flag_summary,
+    _md_table,
+    _slope_summary,
+    write_report,
+)
 
 CLAIMS = [
     Claim(
@@ -140,6 +148,84 @@ def test_write_report_all_valid(tmp_path) -> None:
         tmp_path, {"2": _dataset(ones, ones)}, CLAIMS[:1], META
     )
     md = md_path.read_text(encoding="utf-8")
-    assert "- none: every run is valid and saturated." in md
+    assert "every run is valid" not in md
+    assert (
+        "- no run is flagged by the rule used: every run passes it (and has not "
+        "blown up) and is saturated." in md
+    )
+    assert "Validity rule used: max tip slope |y'(1)| <= 0.8" in md
+    assert "No dataset of this report stores the tip slope of its runs." in md
     assert "Verdicts: reproduced: 1." in md
-    assert "<li>none</li>" in html_path.read_text(encoding="utf-8")
+    assert "<li>none flagged by the rule used</li>" in html_path.read_text(
+        encoding="utf-8"
+    )
+
+
+def _slopes() -> dict[str, xr.Dataset]:
+    """Tip slopes as the figures store them: Fig. 3 per run, Fig. 4 per
+    (alpha, circuit, electrode); one NaN (a failed run) is not counted."""
+    fig3 = xr.Dataset(
+        {"tip_slope_max": ("run", [0.55, 0.68, 0.72, np.nan])},
+        coords={"run": ["std_a0.05", "sshi_a0.05", "std_a0.5", "sshi_a0.5"]},
+    )
+    fig4 = xr.Dataset(
+        {
+            "tip_slope_max": (
+                ("alpha", "circuit", "electrode"),
+                np.array([[[0.72, 0.70], [0.73, 0.71]], [[0.73, 0.75], [0.74, 0.6]]]),
+            )
+        },
+        coords={
+            "alpha": [0.05, 0.5],
+            "circuit": ["standard", "sshi_rlc"],
+            "electrode": ["full", "optimal"],
+        },
+    )
+    return {"3": fig3, "4": fig4}
+
+
+def test_slope_summary_states_rule_spec_and_maximum() -> None:
+    """The report states the limit used (0.8), the spec's range (0.6) and the
+    largest tip slope reached with its run, and counts the runs above 0.6
+    (which pass the rule but are outside the spec's stated range)."""
+    assert (VALID_MAX_TIP_SLOPE, SPEC_MAX_TIP_SLOPE) == (0.8, 0.6)
+    rule, top = _slope_summary(_slopes())
+    assert rule.startswith("Validity rule used: max tip slope |y'(1)| <= 0.8 and ")
+    assert "ends the cubic model's range at a tip slope of about 0.6" in rule
+    assert "runs above 0.6 pass the rule used but are outside the spec's" in rule
+    assert top == (
+        "Largest tip slope across the 11 runs of this report: 0.750, at Fig. 4 "
+        "(alpha=0.5, circuit=standard, electrode=optimal); 9 of 11 runs have a tip "
+        "slope above 0.6, outside the spec's stated range."
+    )
+
+
+def test_write_report_validity_grades_and_electrode_search(tmp_path) -> None:
+    """report.md and report.html carry the grade legend, the validity rule with
+    the largest tip slope, and the electrode-search notes of Fig. 4."""
+    datasets = _slopes()
+    d4 = datasets["4"]
+    dims3, dims2 = d4.tip_slope_max.dims, ("alpha", "circuit")
+    # optimal electrodes: the predictor's [0.325, 0.825] kept at alpha = 0.05
+    # (both circuits), a new length at alpha = 0.5
+    sm = np.array([[[0.0, 0.325]] * 2, [[0.0, 0.45]] * 2])
+    sp = np.array([[[1.0, 0.825]] * 2, [[1.0, 0.93]] * 2])
+    datasets["4"] = d4.assign(
+        s_minus=(dims3, sm),
+        s_plus=(dims3, sp),
+        beta=(dims3, np.full((2, 2, 2), 0.9)),
+        pred_s_minus=(dims2, np.full((2, 2), 0.325)),
+        pred_s_plus=(dims2, np.full((2, 2), 0.825)),
+        pred_beta=(dims2, np.full((2, 2), 0.888)),
+    )
+    md_path, html_path = write_report(tmp_path, datasets, CLAIMS, META)
+    md = md_path.read_text(encoding="utf-8")
+    page = html_path.read_text(encoding="utf-8")
+    for verdict, meaning in VERDICTS.items():
+        assert f"*{verdict}*: {meaning}" in md
+        assert html.escape(f"{verdict}: {meaning}") in page
+    assert "Largest tip slope across the 11 runs of this report: 0.750" in md
+    assert "Largest tip slope across the 11 runs of this report: 0.750" in page
+    assert "## Electrode search" in md and "<h2>Electrode search</h2>" in page
+    assert "- NOT CONVERGED: 2 of the 4 optimal electrodes" in md
+    assert "<li>NOT CONVERGED: 2 of the 4 optimal electrodes" in page

@@ -1,0 +1,93 @@
+"""Convergence diagnosis of the Fig. 4 electrode optima (paper/optima.py) on a
+small synthetic dataset shaped like figure_4's (no run is computed)."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import xarray as xr
+
+from piezoflag.paper.optima import electrode_search_notes, unconverged_electrodes
+
+PRED = (0.325, 0.825)  # the weak-coupling predictor's electrode (length 0.5)
+PRED_BETA = {"standard": 0.888, "sshi_rlc": 3.16}
+
+
+def fig4(optimal: dict[tuple[float, str], tuple[float, float, float]]) -> xr.Dataset:
+    """Fig. 4 electrode variables; ``optimal[(alpha, circuit)] = (s-, s+, beta)``."""
+    alphas, circuits = [0.05, 0.5], ["standard", "sshi_rlc"]
+    shape = (len(alphas), len(circuits), 2)
+    sm, sp, beta = np.zeros(shape), np.ones(shape), np.zeros(shape)
+    for i, a in enumerate(alphas):
+        for j, c in enumerate(circuits):
+            beta[i, j, 0] = PRED_BETA[c]
+            sm[i, j, 1], sp[i, j, 1], beta[i, j, 1] = optimal[(a, c)]
+    pred = np.ones((len(alphas), len(circuits)))
+    ds = xr.Dataset(
+        {
+            "s_minus": (("alpha", "circuit", "electrode"), sm),
+            "s_plus": (("alpha", "circuit", "electrode"), sp),
+            "beta": (("alpha", "circuit", "electrode"), beta),
+            "pred_s_minus": (("alpha", "circuit"), PRED[0] * pred),
+            "pred_s_plus": (("alpha", "circuit"), PRED[1] * pred),
+            "pred_beta": (
+                ("alpha", "circuit"),
+                np.array([[PRED_BETA[c] for c in circuits]] * len(alphas)),
+            ),
+        },
+        coords={"alpha": alphas, "circuit": circuits, "electrode": ["full", "optimal"]},
+    )
+    ds.attrs["parameters"] = json.dumps(
+        {"electrode_search": {"grid": "predictor", "step": 0.1, "maxfev": 12}}
+    )
+    ds.attrs["resolution"] = json.dumps({"name": "quick"})
+    return ds
+
+
+#: one optimum of each kind: the predictor's start itself, a pure translation
+#: (same length), a changed length, and the full electrode kept
+MIXED = {
+    (0.05, "standard"): (*PRED, PRED_BETA["standard"]),
+    (0.05, "sshi_rlc"): (0.425, 0.925, 2.9),
+    (0.5, "standard"): (0.45, 0.93, 0.86),
+    (0.5, "sshi_rlc"): (0.0, 1.0, 1.9),
+}
+
+
+def test_unconverged_electrodes_flags_kept_lengths() -> None:
+    """An optimum that keeps the predictor's length exactly (at the start, or
+    only translated) is flagged, with ``at_start`` for the start itself; a
+    changed length or the full-electrode fallback is not."""
+    bad = unconverged_electrodes(fig4(MIXED))
+    assert [(b["alpha"], b["circuit"], b["at_start"]) for b in bad] == [
+        (0.05, "standard", True),
+        (0.05, "sshi_rlc", False),
+    ]
+    assert all(abs(b["length"] - 0.5) < 1e-12 for b in bad)
+
+
+def test_electrode_search_notes() -> None:
+    """The notes give the search settings and, when flagged, say NOT
+    CONVERGED with the count, the length kept and the cases; a search whose
+    optima all changed length says so; a dataset without electrodes gives
+    no note."""
+    notes = electrode_search_notes(fig4(MIXED))
+    assert notes[0] == (
+        "Electrode search (quick resolution: grid 'predictor' (step 0.1), then at "
+        "most 12 full-model evaluations of the Nelder-Mead refinement on "
+        "(s-, s+, ln beta))."
+    )
+    assert notes[1].startswith(
+        "NOT CONVERGED: 2 of the 4 optimal electrodes keep the predictor's length "
+        "0.500 exactly (alpha=0.05 standard, alpha=0.05 sshi_rlc)"
+    )
+    assert "1 of them is the predictor's start itself" in notes[1]
+    assert "lower bounds" in notes[1]
+    moved = {k: (0.4, 0.95, 1.0) for k in MIXED}
+    assert unconverged_electrodes(fig4(moved)) == []
+    assert electrode_search_notes(fig4(moved))[1].startswith(
+        "Every one of the 4 optimal electrodes changed its length"
+    )
+    assert electrode_search_notes(xr.Dataset({"eta": ("beta", np.zeros(3))})) == []
+    assert unconverged_electrodes(xr.Dataset()) == []
