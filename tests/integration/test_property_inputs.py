@@ -175,7 +175,7 @@ SOLVER: dict[str, Spec] = {
     "rtol": Real(1e-14, 1e-2, fast=(1e-9, 1e-2)),
 }
 _SWITCH: dict[str, Spec] = {
-    "trigger": Choice(("theta", "voltage")),
+    "trigger": Choice(("pair", "tip", "voltage", "theta")),
     "switch_delay": Real(0.0, 1e3, fast=(0.0, 1.0)),
     "lockout": Real(0.0, 1e3, fast=(0.0, 1.0)),
     "hysteresis": Real(0.0, 1.0, high_open=True),
@@ -650,7 +650,7 @@ def case_command_lines(draw) -> tuple[list[str], set[str], str]:
             elif final not in kinds:
                 faults.add(opt)
         if draw(st.integers(0, 3)) == 0:
-            argv += ["--trigger", draw(st.sampled_from(["theta", "voltage"]))]
+            argv += ["--trigger", draw(st.sampled_from(["pair", "tip", "voltage"]))]
             if final == "standard":
                 faults.add("--trigger")
         if draw(st.booleans()):
@@ -837,7 +837,7 @@ def circuit_command_lines(draw) -> tuple[list[str], set[str]]:
         if kind == "standard" or "--q-i" in argv:
             faults.add("--inversion")
     if draw(st.integers(0, 3)) == 0:
-        argv += ["--trigger", draw(st.sampled_from(["theta", "voltage"]))]
+        argv += ["--trigger", draw(st.sampled_from(["pair", "tip", "voltage"]))]
         if kind == "standard":
             faults.add("--trigger")
     if draw(st.integers(0, 5)) == 0:  # an option of the other motion

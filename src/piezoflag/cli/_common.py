@@ -18,6 +18,7 @@ from piezoflag.case.toml import Case, load_case
 from piezoflag.circuits.electrode import ElectrodePair
 from piezoflag.circuits.registry import CIRCUIT_KINDS
 from piezoflag.circuits.standard import StandardCircuit
+from piezoflag.cli.circuit_options import add_circuit_options, build_circuit
 
 __all__ = [
     "NEEDS_FLUID",
@@ -52,20 +53,9 @@ def add_case_arguments(p: argparse.ArgumentParser, *, circuit: bool = True) -> N
             choices=tuple(CIRCUIT_KINDS),
             help="output circuit (default standard)",
         )
-        e.add_argument(
-            "--q-i", type=float, help="SSHI quality factor Q_i (default 1.9)"
+        add_circuit_options(
+            p.add_argument_group("circuit parameters of pair 0 (from the registry)")
         )
-        e.add_argument(
-            "--inversion", type=float, help="SSHI inversion gamma (overrides Q_i)"
-        )
-        e.add_argument(
-            "--gamma-lc",
-            type=float,
-            help="Gamma of the resolved switch (sshi-rlc, default 180)",
-        )
-        e.add_argument("--trigger", choices=("theta", "voltage"), help="SSHI trigger")
-        e.add_argument("--switch-delay", type=float, help="SSHI detection delay")
-        e.add_argument("--lockout", type=float, help="SSHI lock-out time")
 
 
 def _parse_electrode(text: str) -> tuple[float, float]:
@@ -119,32 +109,15 @@ def case_from_args(args: argparse.Namespace) -> Case:
     )
     c = base.circuit
     kind = getattr(args, "circuit", None) or c.kind
-    target = CIRCUIT_KINDS[kind]
-    names = _field_names(target)
     # the case's circuit parameters that the chosen circuit also has
-    ckw: dict[str, Any] = {
-        n: getattr(c, n) for n in _field_names(type(c)) if n in names
-    }
-    for opt, name in (
-        ("alpha", "alpha"),
-        ("beta", "beta"),
-        ("q_i", "q_i"),
-        ("trigger", "trigger"),
-        ("switch_delay", "switch_delay"),
-        ("lockout", "lockout"),
-        ("inversion", "inversion"),
-        ("gamma_lc", "gamma"),
-    ):
-        val = getattr(args, opt, None)
-        if val is None:
-            continue
-        if name not in names:
-            having = [k for k, cl in CIRCUIT_KINDS.items() if name in _field_names(cl)]
-            raise ValueError(
-                f"--{opt.replace('_', '-')} needs --circuit {' or '.join(having)}."
-            )
-        ckw[name] = val
-    circuit = target(**ckw)
+    shared = {n: getattr(c, n) for n in _field_names(type(c))}
+    circuit = build_circuit(
+        kind,
+        args,
+        alpha=getattr(args, "alpha", None),
+        beta=getattr(args, "beta", None),
+        base=shared,
+    )
     s0, s1 = base.s_minus, base.s_plus
     segs = base.segments
     if getattr(args, "electrode", None):

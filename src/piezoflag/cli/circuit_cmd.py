@@ -2,9 +2,9 @@
 
 Runs :func:`piezoflag.prescribed.simulate_prescribed` for a sine or a sampled
 (CSV) rotation and prints the harvested power, the power drawn from the
-structure and the switch loss, next to the closed form of docs/model.md §5.5 where
-one exists (standard load, or ideal SSHI with the θ trigger, under sine
-motion).
+structure and the switch loss, next to the closed form where one exists under
+sine motion (docs/model.md §5.5, docs/circuits.md, docs/resonant.md). Any
+registered circuit runs; its options come from :mod:`.circuit_options`.
 """
 
 from __future__ import annotations
@@ -21,9 +21,7 @@ from piezoflag.circuits.prescribed import (
     simulate_prescribed,
 )
 from piezoflag.circuits.registry import CIRCUIT_KINDS
-from piezoflag.circuits.sshi import SSHICircuit, q_i_from_inversion
-from piezoflag.circuits.sshi_rlc import SSHIRLCCircuit
-from piezoflag.circuits.standard import StandardCircuit
+from piezoflag.cli.circuit_options import add_circuit_options, build_circuit
 
 __all__ = ["register", "run"]
 
@@ -32,7 +30,7 @@ def register(subparsers: Any) -> None:
     """Add the ``circuit`` subcommand to an ``argparse`` subparsers object."""
     p = subparsers.add_parser(
         "circuit",
-        help="standard/SSHI circuit under prescribed motion (closed-form check)",
+        help="any registered circuit under prescribed motion (closed-form check)",
         description="Simulate a harvesting circuit driven by a prescribed "
         "rotation theta(t) of the electrode pair, to its periodic regime "
         "(docs/model.md §5.5, docs/model.md (5.1), (5.4), (5.5)).",
@@ -44,56 +42,20 @@ def register(subparsers: Any) -> None:
     p.add_argument("--csv", metavar="FILE", help="CSV with columns t, theta")
     p.add_argument("--circuit", choices=tuple(CIRCUIT_KINDS), default="sshi")
     p.add_argument(
-        "--q-i",
+        "--beta",
         type=float,
-        help=f"inversion quality factor Q_i (sshi, sshi-rlc; default {Q_I})",
+        help="load beta = R C U/L (required except for circuits with a default, "
+        "such as sece)",
     )
-    p.add_argument(
-        "--inversion",
-        type=float,
-        default=None,
-        help="inversion coefficient gamma (sshi, sshi-rlc; overrides --q-i)",
-    )
-    p.add_argument(
-        "--gamma-lc",
-        type=float,
-        help=f"Gamma, angular frequency of the L C loop (sshi-rlc; default {GAMMA_LC})",
-    )
-    p.add_argument("--beta", type=float, required=True, help="load beta = R C U/L")
     p.add_argument("--alpha", type=float, default=1.0, help="coupling alpha")
     p.add_argument("--u-star", type=float, default=1.0, help="reduced velocity U*")
     p.add_argument("--ell", type=float, default=1.0, help="electrode length")
-    p.add_argument(
-        "--trigger",
-        choices=("theta", "voltage"),
-        help="switch trigger (sshi, sshi-rlc)",
-    )
-    p.add_argument(
-        "--switch-delay", type=float, help="detection delay (sshi, sshi-rlc)"
-    )
-    p.add_argument("--lockout", type=float, help="lock-out time (sshi, sshi-rlc)")
-    p.add_argument(
-        "--hysteresis",
-        type=float,
-        help=f"amplitude hysteresis (sshi, sshi-rlc; default {HYSTERESIS})",
-    )
+    add_circuit_options(p.add_argument_group("circuit parameters (from the registry)"))
     p.add_argument("--method", choices=("auto", "exact", "ode"), default="auto")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=run)
 
 
-#: Defaults of the switched circuits' options.
-Q_I, GAMMA_LC, HYSTERESIS = 1.9, 180.0, 0.5
-#: Option -> the circuits it applies to (any other circuit refuses it).
-_CIRCUIT_OPTIONS = {
-    "q_i": ("sshi", "sshi-rlc"),
-    "inversion": ("sshi", "sshi-rlc"),
-    "gamma_lc": ("sshi-rlc",),
-    "trigger": ("sshi", "sshi-rlc"),
-    "switch_delay": ("sshi", "sshi-rlc"),
-    "lockout": ("sshi", "sshi-rlc"),
-    "hysteresis": ("sshi", "sshi-rlc"),
-}
 #: Option -> the motion it applies to.
 _MOTION_OPTIONS = {"omega": "sine", "theta0": "sine", "phase": "sine", "csv": "csv"}
 
@@ -103,14 +65,8 @@ def _opt(name: str) -> str:
 
 
 def _refuse_unused(args: argparse.Namespace) -> None:
-    """An option the chosen circuit or motion does not read is an error, not
-    silently ignored."""
-    for name, kinds in _CIRCUIT_OPTIONS.items():
-        if getattr(args, name) is not None and args.circuit not in kinds:
-            raise ValueError(
-                f"{_opt(name)} applies to --circuit {' or '.join(kinds)} (got "
-                f"--circuit {args.circuit}); drop {_opt(name)} or change --circuit."
-            )
+    """An option the chosen motion does not read is an error, not silently
+    ignored (the circuit's options are checked by ``build_circuit``)."""
     if args.q_i is not None and args.inversion is not None:
         raise ValueError(
             f"--q-i and --inversion both set the inversion gamma = exp(-pi/(2 Q_i)) "
@@ -141,30 +97,9 @@ def _build(args: argparse.Namespace) -> tuple[Any, Any]:
         if not args.csv:
             raise ValueError("--motion csv needs --csv FILE with columns t, theta.")
         motion = SampledMotion.from_csv(args.csv)
-    sw = {
-        "trigger": args.trigger or "theta",
-        "switch_delay": 0.0 if args.switch_delay is None else args.switch_delay,
-        "lockout": 0.0 if args.lockout is None else args.lockout,
-        "hysteresis": HYSTERESIS if args.hysteresis is None else args.hysteresis,
-    }
-    q_i = Q_I if args.q_i is None else args.q_i
-    if args.circuit == "standard":
-        circuit: Any = StandardCircuit(alpha=args.alpha, beta=args.beta)
-    elif args.circuit == "sshi":
-        circuit = SSHICircuit(
-            alpha=args.alpha,
-            beta=args.beta,
-            q_i=q_i,
-            inversion=args.inversion,
-            **sw,
-        )
-    else:
-        if args.inversion is not None:
-            q_i = q_i_from_inversion(args.inversion)
-        gamma = GAMMA_LC if args.gamma_lc is None else args.gamma_lc
-        circuit = SSHIRLCCircuit(
-            alpha=args.alpha, beta=args.beta, q_i=q_i, gamma=gamma, **sw
-        )
+    circuit = build_circuit(
+        args.circuit, args, alpha=args.alpha, beta=args.beta, inversion_as_q_i=True
+    )
     return circuit, motion
 
 
@@ -175,13 +110,22 @@ def run(args: argparse.Namespace) -> int:
         circuit, motion, u_star=args.u_star, ell=args.ell, method=args.method
     )
     exact = closed_form_power(circuit, motion, u_star=args.u_star, ell=args.ell)
-    inv = None if args.circuit == "standard" else circuit.gamma_inv
+    kind = "exact" if exact is not None else None
+    if exact is None and isinstance(motion, SineMotion):
+        # a limit closed form (a rectifier's c_store -> inf, a resolved
+        # switch's Gamma -> inf): reported as such, never as exact
+        exact = circuit.closed_form(
+            omega=motion.omega, theta0=motion.theta0, u_star=args.u_star, ell=args.ell
+        )
+        kind = None if exact is None else "limit"
+    inv = getattr(circuit, "gamma_inv", None)
     out: dict[str, Any] = {
         "power": res.power,
         "power_in": res.power_in,
         "switch_loss": res.switch_loss,
         "energy_residual": res.energy_residual,
         "closed_form_power": exact,
+        "closed_form_kind": kind,
         # undefined where the closed form is 0 (alpha = 0: nothing harvested)
         "relative_error": None if not exact else res.power / exact - 1.0,
         "p_normalised": None,
@@ -197,19 +141,12 @@ def run(args: argparse.Namespace) -> int:
             "theta0": args.theta0,
             "phase": getattr(motion, "phase", None),
             "csv": args.csv,
-            "alpha": args.alpha,
-            "beta": args.beta,
+            "alpha": circuit.alpha,
+            "beta": circuit.beta,
             "u_star": args.u_star,
             "ell": args.ell,
-            "q_i": getattr(circuit, "q_i", None),
-            "gamma_lc": getattr(circuit, "gamma", None)
-            if args.circuit == "sshi-rlc"
-            else None,
-            "trigger": getattr(circuit, "trigger", None),
-            "switch_delay": getattr(circuit, "switch_delay", None),
-            "lockout": getattr(circuit, "lockout", None),
-            "hysteresis": getattr(circuit, "hysteresis", None),
-            "x": args.beta * args.omega if args.motion == "sine" else None,
+            **circuit.describe(),
+            "x": circuit.beta * args.omega if args.motion == "sine" else None,
         },
     }
     if isinstance(motion, SineMotion):
@@ -239,7 +176,7 @@ def run(args: argparse.Namespace) -> int:
     if exact is not None:
         rel = out["relative_error"]
         rows += [
-            ("closed form P", f"{exact:.10g}"),
+            (f"closed form P ({kind})", f"{exact:.10g}"),
             (
                 "relative error",
                 "n/a (closed form is 0)" if rel is None else f"{rel:.2e}",

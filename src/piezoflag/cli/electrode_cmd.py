@@ -15,6 +15,7 @@ from pathlib import Path
 from typing import Any
 
 from piezoflag.circuits.registry import CIRCUIT_KINDS
+from piezoflag.cli.circuit_options import add_circuit_options, build_circuit
 
 __all__ = ["ORDER", "register", "run"]
 
@@ -32,8 +33,7 @@ def register(subparsers: Any) -> None:
     )
     p.add_argument("--circuit", choices=tuple(CIRCUIT_KINDS), default="standard")
     p.add_argument("--alpha", type=float, required=True, help="coupling alpha")
-    p.add_argument("--q-i", type=float, default=1.9, help="inversion quality factor")
-    p.add_argument("--gamma-lc", type=float, default=180.0, help="Gamma (sshi-rlc)")
+    add_circuit_options(p.add_argument_group("circuit parameters (from the registry)"))
     p.add_argument(
         "--pairs",
         type=int,
@@ -68,19 +68,10 @@ def run(args: argparse.Namespace) -> int:
     from piezoflag.analysis.electrode import optimize_electrode, predict_electrode
     from piezoflag.analysis.limit_cycle import CONVENTIONS
     from piezoflag.case.toml import PAPER_FLAG
-    from piezoflag.circuits.sshi import SSHICircuit
-    from piezoflag.circuits.sshi_rlc import SSHIRLCCircuit
-    from piezoflag.circuits.standard import StandardCircuit
 
     flag = dataclasses.replace(PAPER_FLAG, n_modes=args.n_modes, u_star=args.u_star)
-    if args.circuit == "standard":
-        circuit: Any = StandardCircuit(alpha=args.alpha, beta=1.0)
-    elif args.circuit == "sshi":
-        circuit = SSHICircuit(alpha=args.alpha, beta=1.0, q_i=args.q_i)
-    else:
-        circuit = SSHIRLCCircuit(
-            alpha=args.alpha, beta=1.0, q_i=args.q_i, gamma=args.gamma_lc
-        )
+    # the load is what the search optimises: start it at 1
+    circuit = build_circuit(args.circuit, args, alpha=args.alpha, beta=1.0)
     pred = predict_electrode(flag, circuit, n_pairs=args.pairs)
     out: dict[str, Any] = {
         "prediction": pred.to_dict(),

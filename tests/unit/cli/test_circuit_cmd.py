@@ -72,7 +72,9 @@ def test_standard_scaling_json(cli) -> None:
 
 
 def test_rlc_and_inversion_options(cli) -> None:
-    """sshi-rlc has no closed form; --inversion overrides --q-i (CIRCUITS.md §2.4)."""
+    """sshi-rlc has no exact closed form: the Γ → ∞ limit is reported, marked
+    "limit", and the resolved power exceeds it by ≈ 0.55 ω/Γ; --inversion
+    overrides --q-i (CIRCUITS.md §2.4)."""
     r = cli(
         [
             "circuit",
@@ -92,7 +94,9 @@ def test_rlc_and_inversion_options(cli) -> None:
         ],
     )
     d = r.json()
-    assert d["closed_form_power"] is None and d["relative_error"] is None
+    assert d["closed_form_kind"] == "limit"
+    assert d["closed_form_power"] == pytest.approx(0.47927714, rel=1e-7)
+    assert d["relative_error"] == pytest.approx(0.55 / 50, rel=0.1)
     assert d["power"] == pytest.approx(0.48404909, rel=1e-6)
 
 

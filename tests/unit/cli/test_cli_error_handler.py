@@ -205,7 +205,10 @@ def test_ctrl_c_silences_the_backends_loggers(cli, monkeypatch) -> None:
         (["run", "--circuit", "sshx"], "argument --circuit: invalid choice: 'sshx'"),
         (["stability", "--bogus"], "unrecognized arguments: --bogus"),
         (["nosuchcommand"], "invalid choice: 'nosuchcommand'"),
-        (["circuit", "--omega", "1"], "the following arguments are required: --beta"),
+        (
+            ["circuit", "--omega", "1", "--trigger", "theta"],
+            "argument --trigger: invalid choice: 'theta'",
+        ),
     ],
 )
 def test_usage_errors_are_one_line(cli, argv, needle) -> None:
