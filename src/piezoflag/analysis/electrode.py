@@ -69,13 +69,28 @@ MIN_LENGTH = 0.02
 BETA_BOUNDS = (0.02, 200.0)
 
 
-def _normalised_power(circuit: Circuit, x: FloatArray | float) -> Any:
-    """p(x) of docs/model.md §5.5 for the circuit (ideal inversion for SSHI)."""
-    return circuit.normalised_power(x)
+def _frequency_kw(method: Any, omega: float | None) -> dict[str, float]:
+    """``omega=`` for a circuit whose weak-coupling power depends on the drive
+    frequency as well as on x (the resonant loads, docs/resonant.md §3)."""
+    import inspect
+
+    if omega is not None and "omega" in inspect.signature(method).parameters:
+        return {"omega": float(omega)}
+    return {}
 
 
-def optimal_x(circuit: Circuit) -> float:
-    """Weak-coupling optimal x = βω: 1 (resistive) or x_opt(γ) (SSHI).
+def _normalised_power(
+    circuit: Circuit, x: FloatArray | float, omega: float | None = None
+) -> Any:
+    """p(x) of docs/model.md §5.5 for the circuit (ideal inversion for SSHI;
+    at the drive frequency ``omega`` for a resonant load)."""
+    f = circuit.normalised_power
+    return f(x, **_frequency_kw(f, omega))
+
+
+def optimal_x(circuit: Circuit, omega: float | None = None) -> float:
+    """Weak-coupling optimal x = βω: 1 (resistive) or x_opt(γ) (SSHI); for a
+    resonant load at the flapping angular frequency ``omega``.
 
     Examples
     --------
@@ -85,7 +100,8 @@ def optimal_x(circuit: Circuit) -> float:
     >>> round(optimal_x(SSHICircuit(alpha=0.1, beta=1.0, q_i=1.9)), 4)
     3.5583
     """
-    return float(circuit.optimal_x())
+    f = circuit.optimal_x
+    return float(f(**_frequency_kw(f, omega)))
 
 
 def angle_harmonic(
@@ -231,7 +247,7 @@ class ElectrodePrediction:
         """Predicted η of one electrode [s⁻, s⁺] at load β (docs/model.md (7.8))."""
         spl = CubicSpline(self.s, self.theta)
         d = abs(spl(s_plus) - spl(s_minus)) ** 2
-        p = float(_normalised_power(circuit, beta * self.omega))
+        p = float(_normalised_power(circuit, beta * self.omega, self.omega))
         power = (
             circuit.alpha**2
             * self.omega
@@ -339,8 +355,9 @@ def predict_electrode(
             splits = tuple(float(v) for v in np.sort(r.x))
         best = obj(splits)
         sm, sp = 0.0, 1.0
-    beta = optimal_x(circuit) / omega
-    p = float(_normalised_power(circuit, optimal_x(circuit)))
+    x_opt = optimal_x(circuit, omega)
+    beta = x_opt / omega
+    p = float(_normalised_power(circuit, x_opt, omega))
     scale = (
         2.0
         * circuit.alpha**2

@@ -83,3 +83,24 @@ def test_bad_arguments(uncoupled_cycle):
         optimize_electrode(flag, StandardCircuit(alpha=0.1, beta=1.0), grid="coarse")
     with pytest.raises(ValueError, match="one beta per pair"):
         contiguous_pairs(StandardCircuit(alpha=0.1, beta=1.0), (0.5,), (1.0,))
+
+
+def test_predictor_takes_every_registered_circuit(uncoupled_cycle) -> None:
+    """The weak-coupling predictor asks a resonant load for its power at the
+    flapping frequency (its p depends on ω as well as on x) and a DC circuit
+    for its c_store → ∞ closed form; the predicted optimal β is x_opt/ω."""
+    from piezoflag.analysis.electrode import optimal_x, predict_electrode
+    from piezoflag.circuits.registry import CIRCUIT_KINDS
+
+    flag, lc = uncoupled_cycle
+    for kind, cls in CIRCUIT_KINDS.items():
+        c = cls(alpha=0.065, beta=1.0)
+        if kind.startswith("rl-"):
+            c = cls(alpha=0.065, beta=1.0, omega_0=1.3 * lc.omega)
+        pred = predict_electrode(flag, c, base=lc)
+        assert 0.0 <= pred.s_minus < pred.s_plus <= 1.0, kind
+        assert pred.efficiency > 0, kind
+        if kind != "sece":
+            assert pred.beta == pytest.approx(
+                optimal_x(c, lc.omega) / lc.omega, rel=1e-6
+            )
