@@ -53,6 +53,21 @@ SPEC_CASES: dict[str, str] = {
     "T17": "(M*, H*, C_d) → (𝓜, 𝓒) = ((π/4)M*H*, ½C_dM*), 1e-12",
     "T18": "α/β lineic vs per-patch conventions (§9.4): same trajectories, 1e-10",
     "T19": "η bookkeeping; ⟨P_fluid→solid⟩ = P_e + switch losses over a cycle, 1 %",
+    # RESONANT.md §9 (resonant R-L loads; R10: SECE and series SSHI DC)
+    "R1": "R-L loads, prescribed Δθ vs (R3.1)/(R3.2), 1e-8 rel",
+    "R2": "R-L optimum over β (x_opt, G), 1e-6",
+    "R3": "lossy coil at ω = ω0, 1e-6",
+    "R4": "ω0 → 0 (parallel), ω0 → ∞ (series): the resistive trajectory, 1e-8",
+    "R5": "energy identity (R2.5) of a coupled run with ρ > 0, 1e-4 rel",
+    "R6": "linear thresholds with resonant loads vs the PDE values, 1e-3 rel",
+    "R7": "lock-in: ω_c/ω0 in [0.92, 1.0] for ω0 in [0.4, 1.2]",
+    "R8": "full-model limit cycles with resonant loads, 1 % (A, f), 3 % (η)",
+    "R9": "α = 0.065 coupled run: P_R vs (R3.1)/(R3.2) on the measured Θ, ω, 5 %",
+    "R10": "SECE p = 2/π and series SSHI DC closed forms, prescribed Δθ, 1e-8",
+}
+#: Cases of the tables that belong to another issue: listed, not yet required.
+DEFERRED_CASES: dict[str, str] = {
+    "R8": "needs the fully nonlinear flag (issue #11, FULL_MODEL.md)",
 }
 
 _SPEC_KEY = pytest.StashKey[dict[str, Any]]()
@@ -71,7 +86,7 @@ def _spec_ids(item: pytest.Item) -> list[str]:
             if case not in SPEC_CASES:
                 raise pytest.UsageError(
                     f"{item.nodeid}: unknown spec case {case!r}; MODEL.md §10 "
-                    f"defines {', '.join(SPEC_CASES)}"
+                    f"and RESONANT.md §9 define {', '.join(SPEC_CASES)}"
                 )
             ids.append(case)
     return ids

@@ -66,6 +66,7 @@ def _argmax_log(f, lo: float = -12.0, hi: float = 12.0) -> tuple[float, float]:
 @pytest.mark.parametrize("topology", list(TOPOLOGIES))
 @pytest.mark.parametrize("r", [0.5, 0.9, 1.2])
 @pytest.mark.parametrize("x", [0.3, 1.0, 3.0])
+@pytest.mark.spec("R1")
 def test_r1_prescribed_motion_closed_form(topology: str, r: float, x: float) -> None:
     """R1: (R2.1)/(R2.6) driven by Δθ = Θ sin ωt (exact propagator) give
     P_R = (α²Θ²ω/(U*²ℓ)) p with p of (R3.1)/(R3.2), 1e-8 relative (measured
@@ -90,6 +91,7 @@ def test_r1_prescribed_motion_closed_form(topology: str, r: float, x: float) -> 
     ("topology", "x", "expected"),
     [("parallel", 1.0, 0.4825789017), ("series", 0.3, 1.0343251111)],
 )
+@pytest.mark.spec("R1")
 def test_r1_spec_numbers(topology: str, x: float, expected: float) -> None:
     """R1's two [C] numbers (r = 0.9): parallel x = 1 → 0.4825789017 and
     series x = 0.3 → 1.0343251111, confirmed by the closed form and by the
@@ -129,6 +131,7 @@ def _matches_printed(value: float, printed: str) -> bool:
 
 
 @pytest.mark.parametrize("r", list(TABLE_R))
+@pytest.mark.spec("R2")
 def test_r2_optimum_over_beta(r: float) -> None:
     """R2: (R3.3)/(R3.4) against a numerical maximisation of (R3.1)/(R3.2)
     over x (1e-6 on x_opt, 1e-9 on G = 4 p_max) and against the §3 table to
@@ -150,6 +153,7 @@ def test_r2_optimum_over_beta(r: float) -> None:
 
 
 @pytest.mark.parametrize("topology", list(TOPOLOGIES))
+@pytest.mark.spec("R2")
 def test_r2_optimum_simulated(topology: str) -> None:
     """R2: the prescribed-motion power at β = x_opt/ω (r = 0.9, ω = 1.1) is
     p_max of (R3.3)/(R3.4), 1e-8, and the method optimal_x agrees."""
@@ -206,6 +210,7 @@ def _p_max_parallel_tuned(q: float) -> float:
 
 
 @pytest.mark.parametrize("q_l", list(TABLE_Q))
+@pytest.mark.spec("R3")
 def test_r3_lossy_optimum_at_resonance(q_l: float) -> None:
     """R3: at ω = ω0, the lossy-coil optimum (R3.9) is (R3.5) (series:
     p = Q_L/8 at β = ρ) and (R3.6) (parallel, β = √(1+Q_L²)/ω0), 1e-12; a
@@ -240,6 +245,7 @@ def test_r3_lossy_optimum_at_resonance(q_l: float) -> None:
     [(RLSeriesCircuit, 0.1, 1.25), (RLParallelCircuit, 10.0499, 1.259359)],
     ids=["series", "parallel"],
 )
+@pytest.mark.spec("R3")
 def test_r3_spec_numbers_simulated(cls, beta: float, expected: float) -> None:
     """R3: Q_L = 10 (ρ = 0.1), ω = ω0 = 1: series p = 1.25 at β = 0.1,
     parallel p = 1.259359 at β = 10.0499, closed form and prescribed motion,
@@ -274,6 +280,7 @@ def _waveform_error(res, ref, period: float) -> float:
         ("series", 0.5, (1e2, 1e3, 1e4)),
     ],
 )
+@pytest.mark.spec("R4")
 def test_r4_resistive_limits(
     topology: str, omega: float, omega_0s: tuple[float, ...]
 ) -> None:
@@ -338,6 +345,7 @@ LOSSY = {
 
 
 @pytest.mark.parametrize("topology", list(LOSSY))
+@pytest.mark.spec("R5")
 def test_r5_energy_identity_along_trajectory(paper_flag_small, topology) -> None:
     """R5, pointwise: E_mech + ½ℓv² + ½ℓj²/ω0² (R2.4) changes by the fluid
     work minus the harvested and coil energies (R2.5), at every sample of a
@@ -358,6 +366,7 @@ def test_r5_energy_identity_along_trajectory(paper_flag_small, topology) -> None
 
 
 @pytest.mark.parametrize("topology", list(LOSSY))
+@pytest.mark.spec("R5")
 def test_r5_limit_cycle_balance(paper_flag_small, topology) -> None:
     """R5, cycle-averaged: ⟨P_fluid→solid⟩ = P_R + P_L on the saturated
     cycle (``balance_residual``), 1e-4 relative (measured 8e-7 and 2e-6 at
@@ -396,6 +405,7 @@ G10_ROWS = {
 
 
 @pytest.mark.parametrize("topology", list(G10_ROWS))
+@pytest.mark.spec("R7")
 def test_r7_galerkin_rows_and_destabilisation(topology: str) -> None:
     """R7 / RESONANT.md §5: the N = 10 Galerkin rows of the table
     (series β = 0.1, parallel β = 30, α = 0.5, M* = 0.67, H* = 0.3) to their
@@ -417,6 +427,7 @@ def test_r7_galerkin_rows_and_destabilisation(topology: str) -> None:
     ("topology", "omega_0s"),
     [("series", (0.4, 0.6, 0.8, 1.0)), ("parallel", (0.6, 0.8, 1.0, 1.2))],
 )
+@pytest.mark.spec("R7")
 def test_r7_lock_in(topology: str, omega_0s: tuple[float, ...]) -> None:
     """R7: lock-in, ω_c/ω0 ∈ [0.92, 1.0] (series β = 0.03, parallel β = 30,
     α = 0.5), and the flag mode recovered at ω0 = 1.5 (ω_c ≈ 1.05).
@@ -443,6 +454,7 @@ def test_r7_lock_in(topology: str, omega_0s: tuple[float, ...]) -> None:
     ],
     ids=["series", "parallel"],
 )
+@pytest.mark.spec("R6")
 def test_r6_threshold_extrapolated(circuit, u_c_pde: float, ratio_pde: float) -> None:
     """R6 (two points of the §5 table): the Galerkin thresholds at
     N = 12…20, fitted by a + b/N + c/N² (the 1/N convergence of a
@@ -490,6 +502,7 @@ def _pair_harmonic(lc: pf.LimitCycle, n_cycles: int = 4) -> tuple[float, float]:
     ],
     ids=["series-tuned", "series-detuned", "parallel-tuned", "parallel-detuned"],
 )
+@pytest.mark.spec("R9")
 def test_r9_weak_coupling_power(paper_flag, circuit) -> None:
     """R9: α = 0.065 on the coupled cubic flag at the paper's point
     (U* = 14.5, N = 10, full-length pair). The cubic flag flaps at
@@ -511,6 +524,7 @@ def test_r9_weak_coupling_power(paper_flag, circuit) -> None:
     assert lc.omega == pytest.approx(1.126, abs=0.005)
 
 
+@pytest.mark.spec("R9")
 def test_r9_tuned_beats_detuned_and_resistive(paper_flag) -> None:
     """R9 context (RESONANT.md §6): at weak coupling the tuned series load
     (ω0 = 1.12, β = 0.1) harvests more than ten times the best resistive

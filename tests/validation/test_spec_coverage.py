@@ -112,10 +112,19 @@ def _by_case(marks: dict[str, set[str]]) -> dict[str, list[str]]:
 
 
 def test_every_spec_case_has_a_test(spec_cases: dict[str, str]) -> None:
-    """Each case T1…T19 that MODEL.md §10 defines is claimed by >= 1 test."""
+    """Each case T1…T19 that MODEL.md §10 defines, and R1…R10 of RESONANT.md
+    §9, is claimed by >= 1 test, except the deferred ones (conftest
+    DEFERRED_CASES: another issue's work), which must say why."""
+    from conftest import DEFERRED_CASES
+
     marks, _ = scan_spec_marks()
     covered = _by_case(marks)
-    missing = [case for case in spec_cases if case not in covered]
+    assert all(DEFERRED_CASES.values()) and set(DEFERRED_CASES) <= set(spec_cases)
+    missing = [
+        case
+        for case in spec_cases
+        if case not in covered and case not in DEFERRED_CASES
+    ]
     assert not missing, "spec cases without a test:\n" + "\n".join(
         f"  {case}: {spec_cases[case]}" for case in missing
     )
@@ -147,17 +156,18 @@ def test_static_scan_matches_collected_marks(spec_registry) -> None:
     assert collected == marks
 
 
-def _spec_tables() -> list[Path]:
-    """The files that hold the table of spec cases: $PIEZOFLAG_SPEC (a path
-    to MODEL.md), shared/spec/MODEL.md beside or inside the checkout, and the
-    package's theory guide docs/model.md."""
+def _spec_tables(name: str = "MODEL.md") -> list[Path]:
+    """The files that hold a table of spec cases: $PIEZOFLAG_SPEC (a path to
+    MODEL.md), shared/spec/<name> beside or inside the checkout, and, for
+    MODEL.md, the package's theory guide docs/model.md."""
     env = os.environ.get("PIEZOFLAG_SPEC")
-    candidates = [Path(env)] if env else []
+    candidates = [Path(env).with_name(name)] if env else []
     candidates += [
-        REPO / "shared" / "spec" / "MODEL.md",
-        REPO.parent / "shared" / "spec" / "MODEL.md",
-        REPO / "docs" / "model.md",
+        REPO / "shared" / "spec" / name,
+        REPO.parent / "shared" / "spec" / name,
     ]
+    if name == "MODEL.md":
+        candidates.append(REPO / "docs" / "model.md")
     return [p for p in dict.fromkeys(candidates) if p.is_file()]
 
 
@@ -171,4 +181,10 @@ def test_case_list_matches_spec_table(spec_cases: dict[str, str]) -> None:
         text = path.read_text(encoding="utf-8")
         rows = re.findall(r"^\|\s*(T\d+)\s*\|", text, flags=re.M)
         assert rows, f"{path}: no table of test IDs"
-        assert list(spec_cases) == list(dict.fromkeys(rows)), path
+        ours = [c for c in spec_cases if c.startswith("T")]
+        assert ours == list(dict.fromkeys(rows)), path
+    for path in _spec_tables("RESONANT.md"):
+        text = path.read_text(encoding="utf-8")
+        rows = re.findall(r"^\|\s*(R\d+)\s*\|", text, flags=re.M)
+        ours = [c for c in spec_cases if c.startswith("R")]
+        assert ours == list(dict.fromkeys(rows)), path
