@@ -15,6 +15,7 @@ from piezoflag.circuits.base import (
     check_alpha_beta,
     scalar_or_array,
 )
+from piezoflag.circuits.bridge import SWITCH_CARD, check_netlist_args, switch_pulse
 from piezoflag.circuits.hybrid import (
     GUARD_TRIGGER,
     HybridCircuit,
@@ -159,3 +160,93 @@ class SECECircuit:
             return None
         scale = self.alpha**2 * theta0**2 * omega / (u_star**2 * ell)
         return float(self.efficiency * 2.0 / math.pi * scale)
+
+    def netlist(
+        self,
+        *,
+        omega: float,
+        theta0: float,
+        u_star: float = 1.0,
+        ell: float = 1.0,
+        n_periods: int = 2,
+        gamma: float | None = None,
+        ron: float | None = None,
+        method: str = "trap",
+    ) -> str:
+        """ngspice netlist under θ = θ₀ sin(ωt) (docs/circuits.md §6).
+
+        The extraction of an ideal SECE converter, synchronously switched: at
+        each extremum of θ (+ ``switch_delay``) the switch S1 joins the open
+        piezo (C = ℓ) to L = 1/(ℓΓ²) (Γ = ``gamma``, default 100 ω) for the
+        quarter period π/(2Γ), which moves ½ℓv² onto the coil (v → 0, current
+        ℓΓ|v|); as S1 opens, S2 closes the coil onto the load R_o = 10 Z
+        (Z = 1/(ℓΓ), the loop's impedance) for 30 L/R_o, which receives the
+        coil's energy. The diodes of a flyback's output are replaced by this
+        synchronous switch: a SPICE diode that must take the full coil
+        current within one step mis-integrates the battery current
+        (measured errors of 2–100 % with the steep cards), and the energy
+        budget of the extraction is the same. ``ron`` (default 1e-4 Z, so
+        that the switches lose ≈ 1e-4 of the energy) is each switch's
+        resistance. ``.meas tran eh`` is the energy R_o receives over the
+        last period (two extractions), so P = eh ω/(2π). The netlist models
+        ``efficiency`` = 1. ``method``: ngspice's integrator; at Γ = 100 ω and
+        ~800 steps per loop half period the extracted energy is −4.7e-4 from
+        the ideal jump's with ``"trap"`` and −9.3e-4 with ``"gear"`` (BDF2
+        damps the coil loop; the floor does not fall with the step).
+
+        Examples
+        --------
+        >>> SECECircuit(alpha=1.0).netlist(omega=1.0, theta0=1.0)[-5:]
+        '.end\\n'
+        """
+        if self.trigger == "voltage":
+            raise ValueError(
+                "netlist models the rotation triggers only (got trigger="
+                f"{self.trigger!r}); a voltage-peak detector is not in the netlist."
+            )
+        omega, ell = float(omega), float(ell)
+        check_netlist_args(n_periods, gamma, low=2)
+        if method not in ("trap", "gear"):
+            raise ValueError(
+                f"method must be 'trap' or 'gear' (got method={method!r})."
+            )
+        big_gamma = 100.0 * omega if gamma is None else float(gamma)
+        z_loop = 1.0 / (ell * big_gamma)
+        ron = 1e-4 * z_loop if ron is None else float(ron)
+        r_out = 10.0 * z_loop
+        tau = 1.0 / (ell * big_gamma**2) / r_out
+        period = 2.0 * math.pi / omega
+        t_stop = n_periods * period
+        k_theta = self.alpha * theta0 / (u_star * ell)
+        edge = 1e-4 * math.pi / big_gamma
+        quarter = math.pi / (2.0 * big_gamma)
+        amp = float(self.alpha / u_star * theta0 * omega)
+        # gear (BDF2) damps the coil loop numerically like (Γ h)²: ~800 steps
+        # per loop half period keep that below 1e-3 of the energy
+        tmax = math.pi / big_gamma / 800.0
+        window = f"from={t_stop - period!r} to={t_stop!r}"
+        close = switch_pulse(
+            omega=omega, delay=self.switch_delay, width=quarter - edge, edge=edge
+        )
+        dump = switch_pulse(
+            omega=omega,
+            delay=self.switch_delay + quarter - edge,
+            width=30.0 * tau,
+            edge=edge,
+            name="dump",
+        )
+        # v(0) = -k theta0: emptied at the minimum of theta at t = -pi/(2 omega)
+        return f"""* SECE: synchronous extraction through a coil, prescribed theta
+B1 0 v I=-{amp!r}*cos({omega!r}*time)
+C1 v 0 {ell!r}
+S1 v m ctrl 0 swmod
+L1 m 0 {1.0 / (ell * big_gamma**2)!r}
+S2 m o dump 0 swmod
+Ro o 0 {r_out!r}
+{close}{dump}{SWITCH_CARD.format(ron=ron)}
+.ic v(v)={-k_theta!r}
+.options method={method}
+.tran {tmax!r} {t_stop!r} 0 {tmax!r} uic
+.meas tran eh integ par('v(o)*v(o)/{r_out!r}') {window}
+.end
+"""

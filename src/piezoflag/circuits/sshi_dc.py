@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -16,14 +16,22 @@ from piezoflag.circuits.base import (
     check_alpha_beta,
     scalar_or_array,
 )
-from piezoflag.circuits.bridge import BLOCKED, bridge, check_bridge
+from piezoflag.circuits.bridge import (
+    BLOCKED,
+    SWITCH_CARD,
+    bridge,
+    bridge_deck,
+    check_bridge,
+    check_netlist_args,
+    switch_pulse,
+)
 from piezoflag.circuits.hybrid import (
     GUARD_TRIGGER,
     HybridCircuit,
     Transition,
     jump_loss_form,
 )
-from piezoflag.circuits.sshi import inversion_from_q_i
+from piezoflag.circuits.sshi import inversion_from_q_i, q_i_from_inversion
 from piezoflag.circuits.switching import Trigger, check_switch_options, switch_law
 from piezoflag.errors import check_range
 
@@ -46,11 +54,11 @@ def p_sshi_dc(x: ArrayLike, gamma: float, drop_ratio: float = 0.0) -> FloatOrArr
     >>> round(p_sshi_dc(math.pi / (1 - g), g), 6)
     0.565859
     """
-    x = as_x(x)
+    xs = as_x(x)
     g = as_gamma(gamma, high_open=True)
     d = check_range("drop_ratio", drop_ratio, low=0.0)
     lead = max(2.0 - 2.0 * (1.0 - g) * d, 0.0)
-    return scalar_or_array(x * lead**2 / (math.pi + (1.0 - g) * x) ** 2)
+    return scalar_or_array(xs * lead**2 / (math.pi + (1.0 - g) * xs) ** 2)
 
 
 @dataclass(frozen=True, kw_only=True, slots=True)
@@ -60,9 +68,10 @@ class SSHIDCCircuit:
     The inversion branch sits across the piezo, before the bridge of
     :class:`~piezoflag.circuits.standard_dc.StandardDCCircuit`. The ideal jump
     suffices: the inversion swings v from one clamp to −γ of it, inside the
-    band where the bridge blocks, so a resolved L r loop (``sshi-rlc``) adds
-    only its effective delay π/(2Γ) (docs/circuits.md §2.5), which
-    ``switch_delay`` models.
+    band where the bridge blocks, and the power is stationary in the switching
+    instant, so a resolved L r loop changes it at second order in ω/Γ only
+    (−3.6e-4 at Γ = 50 ω, measured in ngspice); its effective delay π/(2Γ),
+    which ``switch_delay`` models, gives the size (docs/circuits.md (2.5)).
 
     Parameters
     ----------
@@ -205,3 +214,90 @@ class SSHIDCCircuit:
         x, g = self.beta * omega, self.gamma_inv
         vs = x * (2.0 * k_theta - 2.0 * (1.0 - g) * self.diode_drop)
         return max(vs / (math.pi + (1.0 - g) * x), 0.0)
+
+    def netlist(
+        self,
+        *,
+        omega: float,
+        theta0: float,
+        u_star: float = 1.0,
+        ell: float = 1.0,
+        n_periods: int = 30,
+        storage_v0: float | None = None,
+        diode: str = "ideal",
+        gamma: float | None = None,
+        ron: float = 1e-4,
+    ) -> str:
+        """ngspice netlist under θ = θ₀ sin(ωt), the switch resolved
+        (docs/circuits.md §6).
+
+        The inversion branch S + L + r sits across the piezo (C = ℓ,
+        L = 1/(ℓΓ²)), before the bridge; the v swing from a clamp to −γ of it
+        stays inside the band where the bridge blocks. Its power exceeds the
+        ideal jump's like the delay π/(2Γ) (docs/circuits.md (2.5)).
+
+        The switch is an ``S`` element pulsed (PULSE source) at the extrema of
+        θ (+ ``switch_delay``) for half the damped period π/ω_d of its loop
+        (``gamma`` = Γ, default 100 ω; the loop resistance, less the switch's
+        ``ron``, is the matched loss 2ζ/(C Γ), ζ = 1/√(1 + 4Q_i²), that turns
+        the loop's current by exactly γ, as in
+        :meth:`~piezoflag.circuits.sshi.SSHICircuit.netlist`). ``diode``,
+        ``storage_v0`` and the ``.meas tran vsq`` (P = ℓ vsq/β) are those of
+        :meth:`~piezoflag.circuits.standard_dc.StandardDCCircuit.netlist`.
+
+        Examples
+        --------
+        >>> c = SSHIDCCircuit(alpha=1.0, beta=2.0, c_store=30.0)
+        >>> c.netlist(omega=1.0, theta0=1.0).endswith(".end\\n")
+        True
+        """
+        if self.trigger == "voltage":
+            raise ValueError(
+                "netlist models the rotation triggers only (got trigger="
+                f"{self.trigger!r}); a voltage-peak detector is not in the netlist."
+            )
+        omega, ell = float(omega), float(ell)
+        check_netlist_args(n_periods, gamma)
+        big_gamma = 100.0 * omega if gamma is None else float(gamma)
+        q_i = self.q_i if self.inversion is None else q_i_from_inversion(self.inversion)
+        zeta = 1.0 / math.sqrt(1.0 + 4.0 * q_i**2)
+        edge = 1e-4 * math.pi / big_gamma
+        width = math.pi / (big_gamma * math.sqrt(1.0 - zeta**2)) - edge
+        bridge_in = "a"
+        r_loop = 2.0 * zeta / (ell * big_gamma) - ron
+        extra = (
+            f"S1 a m ctrl 0 swmod\nL1 m n {1.0 / (ell * big_gamma**2)!r}\n"
+            f"Rr n b {r_loop!r}\n"
+        )
+        extra += switch_pulse(
+            omega=omega, delay=self.switch_delay, width=width, edge=edge
+        )
+        extra += SWITCH_CARD.format(ron=ron) + "\n"
+        if storage_v0 is None:
+            ideal = replace(self, diode_drop=0.0)
+            storage_v0 = ideal.storage_voltage(
+                omega=omega, theta0=theta0, u_star=u_star, ell=ell
+            )
+        return bridge_deck(
+            title="* sshi-dc: resolved switch, diode bridge, prescribed theta",
+            amp=float(self.alpha / u_star * theta0 * omega),
+            omega=omega,
+            ell=ell,
+            beta=self.beta,
+            c_store=self.c_store,
+            storage_v0=float(storage_v0),
+            piezo_v0=self._piezo_v0(omega, theta0, u_star, ell, float(storage_v0)),
+            diode=diode,
+            n_periods=n_periods,
+            tmax=math.pi / big_gamma / 100.0,
+            bridge_in=bridge_in,
+            extra=extra,
+        )
+
+    def _piezo_v0(
+        self, omega: float, theta0: float, u_star: float, ell: float, vs0: float
+    ) -> float:
+        """v at t = 0 of the c → ∞ periodic state with ideal diodes and the
+        storage at ``vs0`` (docs/circuits.md §6): the netlist's ``.ic``."""
+        k_theta = self.alpha * theta0 / (u_star * ell)
+        return float(-self.gamma_inv * vs0 - k_theta)

@@ -4,7 +4,7 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -17,14 +17,20 @@ from piezoflag.circuits.base import (
     check_alpha_beta,
     scalar_or_array,
 )
-from piezoflag.circuits.bridge import check_bridge
+from piezoflag.circuits.bridge import (
+    SWITCH_CARD,
+    bridge_deck,
+    check_bridge,
+    check_netlist_args,
+    switch_pulse,
+)
 from piezoflag.circuits.hybrid import (
     GUARD_TRIGGER,
     HybridCircuit,
     Transition,
     jump_loss_form,
 )
-from piezoflag.circuits.sshi import inversion_from_q_i
+from piezoflag.circuits.sshi import inversion_from_q_i, q_i_from_inversion
 from piezoflag.circuits.switching import Trigger, check_switch_options, switch_law
 from piezoflag.errors import check_range
 
@@ -45,12 +51,12 @@ def p_sshi_series(x: ArrayLike, gamma: float, drop_ratio: float = 0.0) -> FloatO
     >>> round(p_sshi_series(math.pi * (1 - g) / (2 * (1 + g)), g), 6)
     0.406705
     """
-    x = as_x(x)
+    xs = as_x(x)
     g = as_gamma(gamma, high_open=True)
     d = check_range("drop_ratio", drop_ratio, low=0.0)
     lead = (1.0 + g) * max(2.0 - 4.0 * d, 0.0)
     return scalar_or_array(
-        x * lead**2 / (math.pi * (1.0 - g) + 2.0 * (1.0 + g) * x) ** 2
+        xs * lead**2 / (math.pi * (1.0 - g) + 2.0 * (1.0 + g) * xs) ** 2
     )
 
 
@@ -87,7 +93,9 @@ class SSHISeriesCircuit:
 
     The ideal jump is the exact end state of the resolved L C r half period
     through the bridge (its loop capacitance is the series ℓc/(1 + c)); only
-    its effective delay π/(2Γ) is left out, which ``switch_delay`` models.
+    its duration is left out, a second-order effect in ω/Γ (−8.5e-4 at
+    Γ = 50 ω in ngspice) whose size the delay π/(2Γ) of ``switch_delay``
+    gives (docs/circuits.md (2.5)).
 
     Parameters
     ----------
@@ -229,3 +237,93 @@ class SSHISeriesCircuit:
         x, g = self.beta * omega, self.gamma_inv
         vs = x * (1.0 + g) * (2.0 * k_theta - 4.0 * self.diode_drop)
         return max(vs / (math.pi * (1.0 - g) + 2.0 * (1.0 + g) * x), 0.0)
+
+    def netlist(
+        self,
+        *,
+        omega: float,
+        theta0: float,
+        u_star: float = 1.0,
+        ell: float = 1.0,
+        n_periods: int = 30,
+        storage_v0: float | None = None,
+        diode: str = "ideal",
+        gamma: float | None = None,
+        ron: float = 1e-4,
+    ) -> str:
+        """ngspice netlist under θ = θ₀ sin(ωt), the switch resolved
+        (docs/circuits.md §6).
+
+        The switch S + L + r is in series between the piezo (node a) and the
+        bridge (node p): the loop capacitance is the series ℓc/(1 + c), so
+        L = (1 + c)/(ℓcΓ²) makes Γ the loop's natural frequency; the bridge
+        also stops the current at its zero (docs/circuits.md (3.1)).
+
+        The switch is an ``S`` element pulsed (PULSE source) at the extrema of
+        θ (+ ``switch_delay``) for half the damped period π/ω_d of its loop
+        (``gamma`` = Γ, default 100 ω; the loop resistance, less the switch's
+        ``ron``, is the matched loss 2ζ/(C Γ), ζ = 1/√(1 + 4Q_i²), that turns
+        the loop's current by exactly γ, as in
+        :meth:`~piezoflag.circuits.sshi.SSHICircuit.netlist`). ``diode``,
+        ``storage_v0`` and the ``.meas tran vsq`` (P = ℓ vsq/β) are those of
+        :meth:`~piezoflag.circuits.standard_dc.StandardDCCircuit.netlist`.
+
+        Examples
+        --------
+        >>> c = SSHISeriesCircuit(alpha=1.0, beta=2.0, c_store=30.0)
+        >>> c.netlist(omega=1.0, theta0=1.0).endswith(".end\\n")
+        True
+        """
+        if self.trigger == "voltage":
+            raise ValueError(
+                "netlist models the rotation triggers only (got trigger="
+                f"{self.trigger!r}); a voltage-peak detector is not in the netlist."
+            )
+        omega, ell = float(omega), float(ell)
+        check_netlist_args(n_periods, gamma)
+        big_gamma = 100.0 * omega if gamma is None else float(gamma)
+        q_i = self.q_i if self.inversion is None else q_i_from_inversion(self.inversion)
+        zeta = 1.0 / math.sqrt(1.0 + 4.0 * q_i**2)
+        edge = 1e-4 * math.pi / big_gamma
+        width = math.pi / (big_gamma * math.sqrt(1.0 - zeta**2)) - edge
+        bridge_in = "p"
+        c_loop = ell * self.c_store / (1.0 + self.c_store)
+        r_loop = 2.0 * zeta / (c_loop * big_gamma) - ron
+        extra = (
+            f"S1 a m ctrl 0 swmod\nL1 m n {1.0 / (c_loop * big_gamma**2)!r}\n"
+            f"Rr n p {r_loop!r}\n"
+        )
+        extra += switch_pulse(
+            omega=omega, delay=self.switch_delay, width=width, edge=edge
+        )
+        extra += SWITCH_CARD.format(ron=ron) + "\n"
+        if storage_v0 is None:
+            ideal = replace(self, diode_drop=0.0)
+            storage_v0 = ideal.storage_voltage(
+                omega=omega, theta0=theta0, u_star=u_star, ell=ell
+            )
+        return bridge_deck(
+            title="* sshi-series: resolved switch, diode bridge, prescribed theta",
+            amp=float(self.alpha / u_star * theta0 * omega),
+            omega=omega,
+            ell=ell,
+            beta=self.beta,
+            c_store=self.c_store,
+            storage_v0=float(storage_v0),
+            piezo_v0=self._piezo_v0(omega, theta0, u_star, ell, float(storage_v0)),
+            diode=diode,
+            n_periods=n_periods,
+            tmax=math.pi / big_gamma / 100.0,
+            bridge_in=bridge_in,
+            extra=extra,
+        )
+
+    def _piezo_v0(
+        self, omega: float, theta0: float, u_star: float, ell: float, vs0: float
+    ) -> float:
+        """v at t = 0 of the c → ∞ periodic state with ideal diodes and the
+        storage at ``vs0`` (docs/circuits.md §6): the netlist's ``.ic``."""
+        k_theta = self.alpha * theta0 / (u_star * ell)
+        g = self.gamma_inv
+        v_peak = (2.0 * k_theta - (1.0 + g) * vs0) / (1.0 - g)
+        return float(vs0 - self.gamma_inv * (v_peak - vs0) - k_theta)

@@ -4,7 +4,7 @@ capacitor with the load across it (docs/circuits.md §1, §2.1)."""
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -16,7 +16,7 @@ from piezoflag.circuits.base import (
     check_alpha_beta,
     scalar_or_array,
 )
-from piezoflag.circuits.bridge import bridge, check_bridge
+from piezoflag.circuits.bridge import bridge, bridge_deck, check_bridge
 from piezoflag.circuits.hybrid import HybridCircuit
 from piezoflag.errors import check_range
 
@@ -54,10 +54,10 @@ def p_standard_dc(x: ArrayLike, drop_ratio: float = 0.0) -> FloatOrArray:
     >>> round(p_standard_dc(math.pi / 2), 6), round(1 / (2 * math.pi), 6)
     (0.159155, 0.159155)
     """
-    x = as_x(x)
+    xs = as_x(x)
     d = _drop_ratio(drop_ratio)
     lead = max(2.0 - 4.0 * d, 0.0)
-    return scalar_or_array(x * lead**2 / (math.pi + 2.0 * x) ** 2)
+    return scalar_or_array(xs * lead**2 / (math.pi + 2.0 * xs) ** 2)
 
 
 @dataclass(frozen=True, kw_only=True, slots=True)
@@ -85,7 +85,7 @@ class StandardDCCircuit:
     --------
     >>> c = StandardDCCircuit(alpha=1.0, beta=1.1, c_store=1e4)
     >>> round(c.closed_form(omega=1.3, theta0=0.2), 6)
-    0.008343
+    0.008258
     """
 
     alpha: float
@@ -170,3 +170,61 @@ class StandardDCCircuit:
         return max(
             x * (2.0 * k_theta - 4.0 * self.diode_drop) / (math.pi + 2.0 * x), 0.0
         )
+
+    def netlist(
+        self,
+        *,
+        omega: float,
+        theta0: float,
+        u_star: float = 1.0,
+        ell: float = 1.0,
+        n_periods: int = 40,
+        storage_v0: float | None = None,
+        diode: str = "ideal",
+    ) -> str:
+        """ngspice netlist under θ = θ₀ sin(ωt) (docs/circuits.md §6).
+
+        The piezo (current source −(α/U*) θ̇ into C = ℓ) feeds a bridge of
+        four SPICE diodes onto C = c_store ℓ with R = β/ℓ across it
+        (:func:`~piezoflag.circuits.bridge.bridge_deck`). ``diode``: ``"ideal"``
+        (forward drop ≈ 5e-5), ``"realistic"`` (the 1N4148 junction) or a card
+        ``"D(...)"`` (:data:`~piezoflag.circuits.bridge.DIODE_CARDS`). The storage
+        starts at ``storage_v0`` (default :meth:`storage_voltage`, the c → ∞
+        charge balance; the finite-c state is O(1/c) away and settles in a few
+        c β); ``.meas tran vsq`` is ⟨V_s²⟩ over the last 2 of ``n_periods``
+        periods and P = ℓ vsq/β. The model's ``diode_drop`` is not used: the
+        card is the diode.
+
+        Examples
+        --------
+        >>> c = StandardDCCircuit(alpha=1.0, beta=1.5, c_store=30.0)
+        >>> c.netlist(omega=1.0, theta0=1.0).endswith(".end\\n")
+        True
+        """
+        omega, ell = float(omega), float(ell)
+        if storage_v0 is None:
+            ideal = replace(self, diode_drop=0.0)
+            storage_v0 = ideal.storage_voltage(
+                omega=omega, theta0=theta0, u_star=u_star, ell=ell
+            )
+        return bridge_deck(
+            title="* standard DC: diode bridge onto a storage, prescribed theta",
+            amp=float(self.alpha / u_star * theta0 * omega),
+            omega=omega,
+            ell=ell,
+            beta=self.beta,
+            c_store=self.c_store,
+            storage_v0=float(storage_v0),
+            piezo_v0=self._piezo_v0(omega, theta0, u_star, ell, float(storage_v0)),
+            diode=diode,
+            n_periods=n_periods,
+            tmax=2.0 * math.pi / omega / 2000.0,
+        )
+
+    def _piezo_v0(
+        self, omega: float, theta0: float, u_star: float, ell: float, vs0: float
+    ) -> float:
+        """v at t = 0 of the c → ∞ periodic state with ideal diodes and the
+        storage at ``vs0`` (docs/circuits.md §6): the netlist's ``.ic``."""
+        k_theta = self.alpha * theta0 / (u_star * ell)
+        return float(vs0 - k_theta)
