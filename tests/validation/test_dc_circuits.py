@@ -254,3 +254,31 @@ def test_time_order_with_bridge_and_switching(paper_flag_small, circuit) -> None
     )
     order = np.polyfit(np.log(dts), np.log(err), 1)[0]
     assert 3.5 < order < 4.6, (order, err)
+
+
+@pytest.mark.parametrize("kind", list(OPTIMA))
+@pytest.mark.parametrize("method", ["exact", "ode"])
+def test_slow_storage_reaches_its_fixed_point(kind: str, method: str) -> None:
+    """At c = 1e5 the storage contracts by only 1 − O(1e-5) per cycle, so
+    successive cycles differ by little while still far from the periodic
+    state, and their differences are too close to rounding for Aitken's Δ².
+    simulate_prescribed settles it by secant steps on its drift
+    (prescribed._settle_storage): c × error equals the c = 1e3 value to 1 %,
+    also at a tolerance below what rounding allows, where the run must say
+    "not converged" rather than return a wrong number (it once returned
+    P = 0 as converged at tol = 1e-13)."""
+    x, _spec = OPTIMA[kind]
+    ref = _make(kind, x, 1e3)
+    ce_ref = 1e3 * (
+        simulate_prescribed(ref, MOTION).power / ref.closed_form(omega=1.0, theta0=1.0)
+        - 1
+    )
+    circ = _make(kind, x, 1e5)
+    closed = circ.closed_form(omega=1.0, theta0=1.0)
+    for tol in (1e-11, 1e-13):
+        res = simulate_prescribed(circ, MOTION, method=method, tol=tol, n_periods=300)
+        if tol == 1e-11:
+            assert res.converged
+        if res.converged:
+            ce = 1e5 * (res.power / closed - 1)
+            assert ce == pytest.approx(ce_ref, rel=0.01), (tol, ce, ce_ref)

@@ -82,6 +82,12 @@ def _bracket_roots(f: Any, grid: _F) -> list[tuple[float, float, float, float]]:
 def _root(f: Any, a: float, c: float, fc: float) -> float:
     if fc == 0.0:
         return float(c)
+    fa, fc_ = float(f(a)), float(f(c))
+    if fa * fc_ > 0.0:
+        # the bracket came from the vectorised evaluation; at rounding level a
+        # scalar one can put both ends on one side: the crossing is at the end
+        # nearer to zero, to rounding
+        return float(a if abs(fa) < abs(fc_) else c)
     return float(brentq(f, a, c, xtol=1e-15 * max(1.0, c), rtol=1e-15))
 
 

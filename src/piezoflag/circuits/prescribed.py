@@ -362,9 +362,69 @@ def simulate_prescribed(
     prop: Any = (
         ExactPropagator(hc, motion) if exact else OdePropagator(hc, motion, rtol, atol)
     )
-    run = _Run(hc, motion, prop, n_avg=n_avg, tol=tol, z0=(float(v0), float(j0)))
+    z0 = (float(v0), float(j0))
+    if hc.storage and periodic and accelerate:
+        # the storage's per-cycle contraction is 1 − O(1/c_store): settle it
+        # by secant steps on its drift, then verify by plain cycles
+        # (on the closed-form segments even for method="ode": the settled state
+        # is only a start, which the chosen propagator then verifies)
+        fast = prop if exact else ExactPropagator(hc, motion)
+        z0 = (z0[0], _settle_storage(hc, motion, fast, z0))
+        accelerate = False
+    run = _Run(hc, motion, prop, n_avg=n_avg, tol=tol, z0=z0)
     run.loop(n_periods=n_periods, accelerate=accelerate)
     return run.result(n_samples=n_samples, method="exact" if exact else "ode")
+
+
+def _storage_drift(
+    hc: HybridCircuit, motion: Motion, prop: Any, z0: tuple, k: int | None = None
+) -> tuple[float, int]:
+    """Change of the storage voltage j over cycle k + 1 from z0, and k: by
+    default the first cycle after which the piezo voltage v has forgotten its
+    start (its boundary value repeats, apart from the storage's own drift, to
+    1e-9; the storage hardly moves)."""
+    run = _Run(hc, motion, prop, n_avg=1, tol=0.0, z0=z0)
+    n = 2
+    while True:
+        run.loop(n_periods=n, accelerate=False)  # resumes where it stopped
+        h = run.hist_v
+        dv, dj = h[-1] - h[-2]
+        # v follows the slow storage (the clamp, the transfer): what must die
+        # out is its own transient, the part of its change not shared with j
+        settled = min(abs(dv), abs(dv - dj)) <= 1e-9 * run.vscale
+        if k is None and (settled or n >= 200):
+            k = n - 1
+        if k is not None and n >= k + 1:
+            return float(h[-1][1] - h[-2][1]), k
+        n += 1
+
+
+def _settle_storage(
+    hc: HybridCircuit, motion: Motion, prop: Any, z0: tuple, n_iter: int = 4
+) -> float:
+    """The initial storage voltage whose run reaches the periodic state, by
+    secant steps on the storage's drift per cycle r(V_s) once the piezo
+    voltage has settled (docs/circuits.md §2.4). The drift is smooth and nearly
+    linear in V_s, with slope −(1 − λ) = −O(1/c_store), so differences over a
+    finite step (10⁻³ of V_s) are far above rounding, where successive cycles'
+    differences (Aitken) are not."""
+    vs = float(z0[1])
+    step = 1e-3 * max(abs(vs), abs(float(z0[0])), 1e-300)
+    r0, k = _storage_drift(hc, motion, prop, (z0[0], vs))
+    for _ in range(n_iter):
+        r1, _k = _storage_drift(hc, motion, prop, (z0[0], vs + step), k)
+        slope = (r1 - r0) / step
+        if not slope < 0.0:
+            break  # not contracting: leave it to the plain cycles
+        new = vs - r0 / slope
+        if not math.isfinite(new):
+            break
+        step = max(abs(new - vs), 1e-9 * abs(new), 1e-300)
+        vs = new
+        r0, _k = _storage_drift(hc, motion, prop, (z0[0], vs), k)
+        if abs(r0) <= 1e-15 * max(abs(vs), 1e-300):
+            break
+    return vs
 
 
 class _Run:
@@ -412,6 +472,7 @@ class _Run:
         self.snaps: list[tuple[float, float, float, float, float, int]] = []
         self.cycles_segs: list[list[Segment]] = [[]]
         self.hist_v: list[_F] = []  # boundary states (v, j)
+        self.jscale: float | None = None
         self.prev_p: float | None = None
         self.n_good, self.converged, self.n_cycles = 0, False, 0
 
@@ -536,14 +597,16 @@ class _Run:
         del self.cycles_segs[: -(self.n_avg + 1)]
         self.next_b = next(self.b_iter)
         z, snaps, hist_v = self.z.copy(), self.snaps, self.hist_v
-        scale = np.array([self.vscale, max(self.vscale, abs(float(z[1])))])
+        if self.jscale is None:  # fixed at the first boundary: a runaway j
+            self.jscale = max(self.vscale, abs(float(z[1])))  # must not pass
+        scale = np.array([self.vscale, self.jscale])
         if len(snaps) >= 2:
             p_c = (snaps[-1][1] - snaps[-2][1]) / (snaps[-1][0] - snaps[-2][0])
             good = self.prev_p is not None and abs(p_c - self.prev_p) <= tol * max(
                 abs(p_c), 1e-300
             )
             if hist_v:
-                good = good and bool(np.all(np.abs(z - hist_v[-1]) <= tol * scale))
+                good = good and bool(np.all(self._distance(z) <= tol * scale))
             else:
                 good = False
             self.n_good = self.n_good + 1 if good else 0
@@ -561,6 +624,30 @@ class _Run:
             self._aitken(scale)
         return self.n_cycles >= n_periods
 
+    def _distance(self, z: _F) -> _F:
+        """How far the boundary state ``z`` may still be from the fixed point:
+        its last change d, or, when the last two changes are above rounding,
+        the geometric remainder |d| λ/(1 − λ) with the contraction ratio λ of
+        the dominant component raised by its rounding uncertainty (inf when λ
+        may reach 1). A slow mode (a storage relaxing over c_store β,
+        λ = 1 − O(1/c)) changes little per cycle while still far from its
+        limit: the plain change would call it converged."""
+        hist_v = self.hist_v
+        d2 = np.abs(z - hist_v[-1])
+        if len(hist_v) < 2:
+            return d2
+        d1 = np.abs(hist_v[-1] - hist_v[-2])
+        floor = 1e3 * np.finfo(float).eps * (np.abs(z) + self.vscale)
+        c = int(np.argmax(d2 / floor))
+        if d1[c] <= floor[c] or d2[c] <= floor[c]:
+            return d2
+        lam = d2[c] / d1[c] + floor[c] / d1[c]
+        if lam <= 0.5:
+            return d2
+        if lam >= 1.0:
+            return np.full_like(d2, np.inf)
+        return np.asarray(d2 * lam / (1.0 - lam))
+
     def _aitken(self, scale: _F) -> None:
         """Extrapolate the boundary state to the fixed point of the cycle map.
 
@@ -573,6 +660,10 @@ class _Run:
         dominant component."""
         hist_v, e = self.hist_v, self.e
         d1, d2 = hist_v[-2] - hist_v[-3], hist_v[-1] - hist_v[-2]
+        # differences near rounding give a meaningless ratio: plain cycles then
+        floor = 1e3 * np.finfo(float).eps * (scale + np.abs(hist_v[-1]))
+        if np.all(np.abs(d2) <= floor) or np.all(np.abs(d1) <= floor):
+            return
         if abs(d2[1]) > 0.0 and len(hist_v) < 4:
             return  # a second free state: wait for a third difference
         new_z = None
@@ -589,6 +680,8 @@ class _Run:
             o = 1 - c
             if d2[c] - d1[c] == 0.0 or abs(d2[c]) <= self.tol * scale[c]:
                 return
+            if abs(d2[c] / d1[c]) > 1.5:
+                return  # growing fast: Δ² would extrapolate away
             new = hist_v[-1][c] - d2[c] * d2[c] / (d2[c] - d1[c])
             new_z = self.z.copy()
             new_z[o] = hist_v[-1][o] + (new - hist_v[-1][c]) * d2[o] / d2[c]
