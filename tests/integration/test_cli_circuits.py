@@ -133,3 +133,31 @@ def test_sweep_over_a_circuit_parameter(paper_flag_tiny) -> None:
     assert ds.power.shape == (2,) and bool(ds.done.all())
     p = ds.power.values
     assert p[0] > 0 and p[1] > 0 and abs(p[0] / p[1] - 1) > 1e-3
+
+
+def test_two_new_circuits_on_two_pairs_and_optimize(paper_flag_tiny) -> None:
+    """Two pairs with two new circuits run together (energy balance to 1 %),
+    and the load optimiser works on a new circuit."""
+    from piezoflag.circuits.rl_series import RLSeriesCircuit
+    from piezoflag.circuits.sshi_series import SSHISeriesCircuit
+
+    pairs = (
+        pf.ElectrodePair(
+            s_minus=0.0,
+            s_plus=0.5,
+            circuit=SSHISeriesCircuit(alpha=0.1, beta=0.6, c_store=30.0, trigger="tip"),
+        ),
+        pf.ElectrodePair(
+            s_minus=0.5,
+            s_plus=1.0,
+            circuit=RLSeriesCircuit(alpha=0.1, beta=0.1, omega_0=1.1),
+        ),
+    )
+    lc = pf.limit_cycle(paper_flag_tiny, pairs)
+    assert lc.saturated and abs(lc.balance_residual) < 1e-2
+    assert all(p > 0 for p in lc.power_per_pair)
+    assert lc.switches_per_period[0] == pytest.approx(2.0)
+    case = pf.Case(flag=paper_flag_tiny, pairs=(pairs[0],))
+    opt = pf.optimize(case, over="beta")
+    assert opt.metrics["valid"] and opt.eta_max > 0
+    assert 0.05 < opt.x_opt < 50.0
