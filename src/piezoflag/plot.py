@@ -208,14 +208,22 @@ def plot_fig3(ds: Any) -> Any:
 
 
 def plot_fig4(ds: Any) -> Any:
-    """Fig. 4: (a) η at optimal β vs α; (b) relative SSHI gain vs α."""
+    """Fig. 4: (a) η at optimal β vs α; (b) relative SSHI gain vs α.
+
+    The SSHI runs switch at the extrema of θ(L), the paper's trigger; when the
+    dataset carries the own-pair trigger (``pair_*``, extrema of the pair's
+    own Δθ on the same optimal electrode), it is drawn beside them in blue,
+    dotted, with triangles.
+    """
     plt = _plt()
     fig, (ax, bx) = plt.subplots(1, 2, figsize=(10, 4.2))
     a = ds.alpha.values
+    has_pair = "pair_efficiency" in ds
     for c in ds.circuit.values:
         for e, col in (("full", "k"), ("optimal", "0.55")):
             d = ds.sel(circuit=c, electrode=e)
             ls = "-" if str(c) == "standard" else "--"
+            trig = ", tip trigger" if has_pair and str(c) != "standard" else ""
             _scan(
                 ax,
                 a,
@@ -223,10 +231,24 @@ def plot_fig4(ds: Any) -> Any:
                 d.valid.values,
                 d.saturated.values,
                 col,
-                f"{'standard' if str(c) == 'standard' else 'SSHI'}, {e} electrode",
+                f"{'standard' if str(c) == 'standard' else 'SSHI'}, {e} electrode"
+                + trig,
                 marker="o" if str(c) == "standard" else "s",
                 ls=ls,
             )
+    pair_col = "tab:blue"
+    if has_pair:
+        _scan(
+            ax,
+            a,
+            ds.pair_efficiency.values,
+            ds.pair_valid.values,
+            ds.pair_saturated.values,
+            pair_col,
+            "SSHI, optimal electrode, own-pair trigger",
+            marker="^",
+            ls=":",
+        )
     ax.set_xlabel(r"$\alpha$")
     ax.set_ylabel(r"$\eta$ at optimal $\beta$")
     ax.set_yscale("log")
@@ -235,7 +257,24 @@ def plot_fig4(ds: Any) -> Any:
     for e, col in (("full", "k"), ("optimal", "0.55")):
         g = ds.sshi_gain.sel(electrode=e).values
         ok = (ds.valid.sel(electrode=e).values > 0.5).all(axis=1)
-        _scan(bx, a, 100 * g, ok.astype(float), np.ones_like(g), col, f"{e} electrode")
+        lab = f"{e} electrode" + (", tip trigger" if has_pair else "")
+        _scan(bx, a, 100 * g, ok.astype(float), np.ones_like(g), col, lab)
+    if has_pair:
+        g = ds.pair_sshi_gain.values
+        ok = (ds.pair_valid.values > 0.5) & (
+            ds.valid.sel(circuit="standard", electrode="optimal").values > 0.5
+        )
+        _scan(
+            bx,
+            a,
+            100 * g,
+            ok.astype(float),
+            np.ones_like(g),
+            pair_col,
+            "optimal electrode, own-pair trigger",
+            marker="^",
+            ls=":",
+        )
     bx.set_xlabel(r"$\alpha$")
     bx.set_ylabel(r"$(\eta_{SSHI}-\eta_{std})/\eta_{std}$ [%]")
     bx.legend(fontsize=7)
@@ -328,3 +367,99 @@ def render(
         paths.append(p)
     plt.close(fig)
     return paths
+
+
+# ---------------------------------------------------------------------------
+# Beyond the paper: which circuit wins on a flag (piezoflag.paper.beyond)
+# ---------------------------------------------------------------------------
+
+#: Okabe–Ito colour-blind-safe palette, with a marker and line style per
+#: circuit so that the curves stay distinct in greyscale.
+_CIRCUIT_STYLE = {
+    "standard": ("#000000", "o", "-"),
+    "sshi": ("#0072B2", "s", "-"),
+    "sshi-rlc": ("#56B4E9", "D", "--"),
+    "standard-dc": ("#999999", "v", "-"),
+    "sshi-dc": ("#009E73", "^", "-"),
+    "sshi-series": ("#E69F00", "<", "-"),
+    "sece": ("#D55E00", "*", "-"),
+    "rl-parallel": ("#CC79A7", "P", "-"),
+    "rl-series": ("#F0E442", "X", "-."),
+}
+
+
+def plot_circuits(ds: Any, *, fig: Any = None, axes: Any = None) -> Any:
+    """η at the optimal load vs α, one panel per electrode, every circuit.
+
+    Solid lines and filled markers: coupled optima (hollow: outside the
+    model's validity or not saturated); dashed: weak-coupling predictions
+    (``pred_efficiency``). Uses the object-oriented API only (a
+    :class:`matplotlib.figure.Figure` when neither ``fig`` nor ``axes`` is
+    given), so the global backend is left alone.
+
+    Parameters
+    ----------
+    ds
+        Dataset of :func:`piezoflag.paper.beyond.figure_circuits`.
+    fig, axes
+        Optional figure, or one axis per electrode.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    from matplotlib.ticker import NullFormatter
+
+    elecs = [str(e) for e in ds.electrode.values]
+    if axes is None:
+        if fig is None:
+            from matplotlib.figure import Figure
+
+            fig = Figure(figsize=(5.2 * len(elecs), 4.4))
+        axes = fig.subplots(1, len(elecs), squeeze=False, sharey=True)[0]
+    else:
+        axes = list(np.atleast_1d(axes))
+        fig = axes[0].figure
+    alpha = np.asarray(ds.alpha.values, dtype=float)
+    params = json.loads(ds.attrs.get("parameters", "{}"))
+    for ax, e in zip(axes, elecs, strict=True):
+        for c in ds.circuit.values:
+            color, marker, ls = _CIRCUIT_STYLE.get(str(c), ("0.3", "o", "-"))
+            d = ds.sel(circuit=c, electrode=e)
+            eta = np.asarray(d.efficiency.values, dtype=float)
+            good = (d.valid.values > 0.5) & (d.saturated.values > 0.5)
+            ax.plot(alpha, eta, ls=ls, color=color, lw=1.2, label=str(c))
+            ax.plot(alpha[good], eta[good], marker, color=color, ms=5, ls="none")
+            ax.plot(
+                alpha[~good],
+                eta[~good],
+                marker,
+                mfc="none",
+                color=color,
+                ms=6,
+                ls="none",
+            )
+            ax.plot(
+                alpha,
+                d.pred_efficiency.values,
+                ls=(0, (4, 2)),
+                color=color,
+                lw=0.9,
+                alpha=0.8,
+            )
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        # label the computed α only (log minor labels overlap on a short axis)
+        ax.set_xticks(alpha, [f"{a:g}" for a in alpha])
+        ax.xaxis.set_minor_formatter(NullFormatter())
+        ax.set_xlabel(r"coupling $\alpha$")
+        span = params.get("electrodes", {}).get(e)
+        where = f" [{span[0]:.3f}, {span[1]:.3f}]" if span else ""
+        ax.set_title(f"{e} electrode{where}", fontsize=9)
+        ax.grid(True, which="both", lw=0.3, alpha=0.5)
+    axes[0].set_ylabel(r"$\eta_{\max}$ (optimal load)")
+    axes[-1].plot([], [], ls=(0, (4, 2)), color="0.3", label="weak-coupling prediction")
+    axes[-1].legend(fontsize=6.5, ncol=2, loc="lower right")
+    fig.tight_layout()
+    _footer(fig, ds)
+    return fig

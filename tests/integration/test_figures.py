@@ -19,6 +19,7 @@ import numpy as np
 import pytest
 
 from piezoflag.cli import main
+from piezoflag.paper.claims import evaluate_claims
 from piezoflag.paper.figures import FIGURES, load_figure_data
 
 pytestmark = pytest.mark.slow
@@ -86,7 +87,8 @@ def test_fig3_amplitude_ratio_and_energy(quick_dir):
 
 
 def test_fig4_optimal_electrode(quick_dir):
-    """Fig. 4: optimal electrode at α = 0.05 (standard).
+    """Fig. 4: optimal electrode at α = 0.05 (standard; no switch, so the SSHI
+    trigger does not enter).
 
     Measured span [0.33, 0.83] (weak-coupling predictor [0.325, 0.825]);
     tolerance ±0.05 on each end (Nelder–Mead xatol 5e-3 but a flat optimum).
@@ -105,6 +107,34 @@ def test_fig4_optimal_electrode(quick_dir):
     assert abs(g - 2.0) < 0.1
 
 
+def test_fig4_both_triggers(quick_dir):
+    """Fig. 4: SSHI on the paper's tip trigger, and the own-pair rerun on the
+    same optimal electrode (no new search), named in C7 and C10.
+
+    Measured at QUICK: η_pair/η_tip = 1.375, 1.340, 1.000 at α = 0.05, 0.25,
+    0.5 (at 0.5 the SSHI optimum is the full electrode, where the triggers are
+    one signal: only the β refinement differs, 1e-5); Δθ over [0.325, 0.825]
+    lags θ(L) by 0.398 rad on the uncoupled cycle. Tolerance ±0.05 on the
+    ratios (flat optima; the electrode search stops at 12 evaluations), 0.005
+    rad on the lag (a property of the uncoupled cycle alone).
+    """
+    ds = load_figure_data(quick_dir / "fig4.nc")
+    params = json.loads(ds.attrs["parameters"])
+    assert params["trigger"] == "tip" and params["pair_trigger"] == "pair"
+    opt = ds.sel(circuit="sshi_rlc", electrode="optimal")
+    np.testing.assert_array_equal(ds.pair_s_minus.values, opt.s_minus.values)
+    np.testing.assert_array_equal(ds.pair_s_plus.values, opt.s_plus.values)
+    r = ds.pair_efficiency.values / opt.efficiency.values
+    assert np.all(r >= 0.999)  # its β search starts at the tip trigger's β
+    np.testing.assert_allclose(r, [1.375, 1.340, 1.0], atol=0.05)
+    np.testing.assert_allclose(ds.lag_predictor.values, 0.398, atol=0.005)
+    claims = {c.id: c for c in evaluate_claims({"4": ds})}
+    for cid in ("C7", "C10"):
+        assert "own-pair trigger" in claims[cid].reason
+        assert "extrema of theta(L)" in claims[cid].reason
+    assert "0.398 rad" in claims["C7"].reason
+
+
 def test_reproduce_report(quick_dir, cli):
     """``reproduce --quick --reuse`` writes the report and a 10-row claims table."""
     assert cli(["reproduce", "--quick", "--reuse", "--out", quick_dir]).code == 0
@@ -113,7 +143,9 @@ def test_reproduce_report(quick_dir, cli):
     assert len(rows) == 10
     assert all(v in " ".join(rows) for v in ("reproduced",))
     html = (quick_dir / "report.html").read_text()
-    assert html.count("data:image/png;base64,") == len(FIGURES)
+    # the paper's figures and the "Beyond the paper" circuits figure
+    assert html.count("data:image/png;base64,") == len(FIGURES) + 1
+    assert "Beyond the paper" in md
     claims = json.loads((quick_dir / "claims.json").read_text())["claims"]
     assert [c["id"] for c in claims] == [f"C{i}" for i in range(1, 11)]
     assert all(c["verdict"] != "not evaluated" for c in claims)

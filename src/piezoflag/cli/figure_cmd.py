@@ -4,6 +4,8 @@ Writes ``fig<NAME>.png``, ``fig<NAME>.pdf`` and the data ``fig<NAME>.nc``
 (parameters, resolution, conventions and version in its attributes) into
 ``--out``. ``--quick`` uses the coarse CI preset (:data:`piezoflag.figures.
 QUICK`); the default is publication resolution (:data:`piezoflag.figures.FULL`).
+``circuits`` goes beyond the paper: η at the optimal load vs α for every
+registered circuit (:func:`piezoflag.paper.beyond.make_circuits_figure`).
 """
 
 from __future__ import annotations
@@ -15,7 +17,7 @@ from typing import Any
 __all__ = ["ORDER", "register", "run"]
 
 ORDER = 60
-FIGURE_NAMES = ("1d", "2", "3", "4", "5")
+FIGURE_NAMES = ("1d", "2", "3", "4", "5", "circuits")
 
 
 def register(subparsers: Any) -> None:
@@ -25,7 +27,9 @@ def register(subparsers: Any) -> None:
         help="compute and draw one figure of the seed paper (PNG, PDF, netCDF)",
         description="Reproduce one figure of Pineirua et al. (2016): 1d (open-circuit "
         "time series), 2 (eta vs beta), 3 (phase portraits and voltage cycles), "
-        "4 (eta vs alpha, optimal electrode), 5 (SSHI eta vs beta for several Q_i).",
+        "4 (eta vs alpha, optimal electrode), 5 (SSHI eta vs beta for several Q_i); "
+        "beyond the paper: circuits (eta at the optimal load vs alpha for every "
+        "registered circuit, full and partial electrode).",
     )
     p.add_argument("name", choices=FIGURE_NAMES, help="figure to reproduce")
     p.add_argument("--out", default="figures_out", help="output directory")
@@ -47,14 +51,20 @@ def register(subparsers: Any) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Run the command; return the exit code."""
+    from piezoflag.paper.beyond import make_circuits_figure
     from piezoflag.paper.figures import make_figure
 
     if args.jobs is not None and args.jobs < 1:
         raise ValueError(f"--jobs must be >= 1 (got --jobs={args.jobs}).")
     t0 = time.perf_counter()
-    out = make_figure(
-        args.name, args.out, quick=args.quick, jobs=args.jobs, reuse=args.reuse
-    )
+    if args.name == "circuits":  # beyond the paper (piezoflag.paper.beyond)
+        out = make_circuits_figure(
+            args.out, quick=args.quick, jobs=args.jobs, reuse=args.reuse
+        )
+    else:
+        out = make_figure(
+            args.name, args.out, quick=args.quick, jobs=args.jobs, reuse=args.reuse
+        )
     ds = out["dataset"]
     n_bad = int((ds["valid"] < 0.5).sum()) if "valid" in ds else 0
     for p in out["paths"]:

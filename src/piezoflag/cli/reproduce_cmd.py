@@ -1,7 +1,10 @@
 """``piezoflag reproduce``: every figure of the seed paper and a claims report.
 
 Writes the figures (PNG, PDF, netCDF) and ``report.md``, ``report.html`` and
-``claims.json`` into ``--out`` (:func:`piezoflag.report.reproduce`).
+``claims.json`` into ``--out`` (:func:`piezoflag.report.reproduce`), with a
+"Beyond the paper" section (figure ``circuits``, :mod:`piezoflag.paper.beyond`:
+which circuit wins on a flag). ``--no-beyond`` leaves it out; ``--only``
+computes it only when ``circuits`` is named.
 """
 
 from __future__ import annotations
@@ -36,7 +39,16 @@ def register(subparsers: Any) -> None:
         nargs="+",
         metavar="NAME",
         default=None,
-        help="subset of figures (claims of the others are 'not evaluated')",
+        help="subset of figures (claims of the others are 'not evaluated'); "
+        "'circuits' is the beyond-the-paper comparison",
+    )
+    p.add_argument(
+        "--beyond",
+        action=argparse.BooleanOptionalAction,
+        default=True,
+        help="the 'Beyond the paper' section: figure circuits, eta at the "
+        "optimal load vs alpha for every registered circuit (quick: ~1-2 min; "
+        "default on, --no-beyond to skip)",
     )
     p.set_defaults(func=run)
 
@@ -48,8 +60,10 @@ def run(args: argparse.Namespace) -> int:
 
     if args.jobs is not None and args.jobs < 1:
         raise ValueError(f"--jobs must be >= 1 (got --jobs={args.jobs}).")
+    only = [n for n in args.only if n != "circuits"] if args.only else None
+    beyond = ("circuits" in args.only) if args.only else bool(args.beyond)
     if args.only:
-        bad = [n for n in args.only if n not in FIGURES]
+        bad = [n for n in only or () if n not in FIGURES]
         if bad:
             raise ValueError(
                 f"unknown figure(s) {bad}; choose from {', '.join(FIGURES)}."
@@ -59,7 +73,8 @@ def run(args: argparse.Namespace) -> int:
         quick=args.quick,
         jobs=args.jobs,
         reuse=args.reuse,
-        figures=tuple(args.only) if args.only else None,
+        figures=tuple(only or ()) if args.only else None,
+        beyond=beyond,
     )
     width = max(len(c.id) for c in r["claims"])
     for c in r["claims"]:

@@ -26,7 +26,16 @@ from piezoflag.paper.metrics import (
 )
 from piezoflag.paper.optima import unconverged_electrodes
 
-__all__ = ["CRITERIA", "VERDICTS", "Claim", "evaluate_claims", "table2_groups"]
+__all__ = [
+    "CRITERIA",
+    "LAG_ABOUT",
+    "SINE_COST_ABOUT",
+    "VERDICTS",
+    "Claim",
+    "early_switch_power_ratio",
+    "evaluate_claims",
+    "table2_groups",
+]
 
 #: The verdicts, in report order, and what each means. Every claim gets one.
 VERDICTS: dict[str, str] = {
@@ -41,6 +50,12 @@ VERDICTS: dict[str, str] = {
 #: Window after each switch (in flapping periods) and the HF power-density ratio
 #: above which the high-frequency content of C4 counts as "near the switches".
 C4_WINDOW, C4_NEAR_RATIO = 0.05, 1.5
+
+#: The issue's own-pair trigger estimates checked against the measurement:
+#: "Δθ over [0.325, 0.825] lags θ(L) by about 0.4 rad" and "a 0.4 rad early
+#: switch costs about a quarter of the SSHI power under a sine"; "about" is
+#: read as these bands.
+LAG_ABOUT, SINE_COST_ABOUT = (0.3, 0.5), (0.2, 0.3)
 
 #: Acceptance criteria of the verdicts, with the paper's wording they encode.
 CRITERIA: dict[str, str] = {
@@ -408,6 +423,142 @@ def _c4(s5: Any, r5: Any, ds4: Any | None) -> Claim:
     )
 
 
+def early_switch_power_ratio(phase: float, inversion: float) -> float:
+    """Ideal-SSHI power when every switch comes ``phase`` rad early, over on time.
+
+    Under a prescribed sine θ = sin(ωt) (v' = −v/β − θ', docs/model.md §5.5),
+    inversions v → −γ v at ωt_s = π/2 − ``phase`` (mod π) instead of at the
+    extrema of θ; each power is maximised over the load β. Between switches
+    v = v_p + c e^{−(t−t_s)/β} with v_p the resistive periodic response and,
+    by half-wave antisymmetry, c = −(1 + γ) v_p(t_s)/(1 − γ e^{−π/(ωβ)});
+    ⟨v²⟩/β is integrated on 4001 points of the half period (trapezoid,
+    relative error < 1e-8 on these smooth segments).
+
+    Parameters
+    ----------
+    phase
+        Switch advance [rad] (< 0: late).
+    inversion
+        γ in (0, 1).
+
+    Returns
+    -------
+    float
+        max_β P(phase) / max_β P(0).
+
+    Examples
+    --------
+    >>> round(early_switch_power_ratio(0.0, 0.4375), 6)
+    1.0
+    >>> round(early_switch_power_ratio(0.4, math.exp(-math.pi / 3.8)), 3)
+    0.728
+    """
+    from scipy.optimize import minimize_scalar
+
+    g = float(inversion)
+
+    def power(phi: float, beta: float) -> float:
+        amp = -1.0 / (1j + 1.0 / beta)  # v_p = Re(amp e^{it}) for θ' = cos t
+
+        def vp(t: Any) -> Any:
+            return np.real(amp * np.exp(1j * t))
+
+        ts = 0.5 * math.pi - phi
+        c = -(1.0 + g) * vp(ts) / (1.0 - g * math.exp(-math.pi / beta))
+        t = np.linspace(ts, ts + math.pi, 4001)
+        v = vp(t) + c * np.exp(-(t - ts) / beta)
+        return float(np.trapezoid(v**2, t) / (math.pi * beta))
+
+    def best(phi: float) -> float:
+        r = minimize_scalar(
+            lambda u: -power(phi, math.exp(u)),
+            bounds=(-3.0, 5.0),
+            method="bounded",
+            options={"xatol": 1e-8},
+        )
+        return -float(r.fun)
+
+    return best(float(phase)) / best(0.0)
+
+
+def _own_pair(ds4: Any) -> tuple[dict[str, Any], str, list[float]]:
+    """Measured numbers and text of the own-pair trigger beside the paper's.
+
+    Empty when the dataset predates the ``pair_*`` variables of Fig. 4.
+    """
+    if "pair_efficiency" not in ds4:
+        return {}, "", []
+    from piezoflag.circuits.sshi import inversion_from_q_i
+
+    params = json.loads(ds4.attrs.get("parameters", "{}"))
+    q_i = float(params.get("q_i", 1.9))
+    tip = ds4.sel(circuit="sshi_rlc", electrode="optimal")
+    eta_tip = [float(x) for x in tip.efficiency.values]
+    eta_pair = [float(x) for x in ds4.pair_efficiency.values]
+    full = [float(x) for x in ds4.efficiency.sel(circuit="sshi_rlc", electrode="full")]
+    ratio = [p / t for p, t in zip(eta_pair, eta_tip, strict=True)]
+    lag_u = [float(x) for x in ds4.lag_uncoupled.values]
+    lag_p = [float(x) for x in ds4.lag_predictor.values]
+    lag_c = [float(x) for x in ds4.lag_coupled_tip.values]
+    sine = [early_switch_power_ratio(x, inversion_from_q_i(q_i)) for x in lag_u]
+    keep = [1.0 / r for r in ratio]
+    # the issue's estimates are stated for the predictor's electrode
+    pred = (float(ds4.pred_s_minus[0, -1]), float(ds4.pred_s_plus[0, -1]))
+    sine_p = early_switch_power_ratio(lag_p[0], inversion_from_q_i(q_i))
+    lag_ok = LAG_ABOUT[0] <= lag_p[0] <= LAG_ABOUT[1]
+    sine_ok = SINE_COST_ABOUT[0] <= 1 - sine_p <= SINE_COST_ABOUT[1]
+    # a trigger wins if it is never worse (to 0.1 %, the β search's resolution)
+    # and better by more than 1 % somewhere
+    better = (
+        "own-pair"
+        if min(ratio) >= 0.999 and max(ratio) > 1.01
+        else "tip"
+        if max(ratio) <= 1.001 and min(ratio) < 0.99
+        else None
+    )
+    meas = {
+        "eta SSHI optimal electrode, tip trigger (paper)": eta_tip,
+        "eta SSHI optimal electrode, own-pair trigger": eta_pair,
+        "beta_opt tip": [float(x) for x in tip.beta.values],
+        "beta_opt pair": [float(x) for x in ds4.pair_beta.values],
+        "eta_pair/eta_tip": ratio,
+        "lag of dtheta_pair behind theta(L), uncoupled, predictor electrode "
+        "[rad]": lag_p,
+        "same, optimal electrode [rad]": lag_u,
+        "same, coupled tip-trigger run [rad]": lag_c,
+        "sine: P(switch early by the predictor lag)/P(on time)": sine_p,
+        "sine: same, optimal-electrode lags": sine,
+    }
+    a = [float(x) for x in ds4.alpha.values]
+    text = (
+        " Trigger: the paper's (extrema of theta(L), [SSHI16] Sec. 2.2) gives the "
+        f"SSHI optimal-electrode eta {_fmt(eta_tip)}; the own-pair trigger "
+        f"(extrema of its own dtheta) on the same electrode, at its own optimal "
+        f"beta, gives {_fmt(eta_pair)} (alpha = {_fmt(a)}; a lower bound for "
+        "that trigger: the electrode is the tip trigger's optimum, not searched "
+        "again), "
+        f"{min(ratio):.3f}-{max(ratio):.3f}x the tip trigger's (the tip trigger "
+        f"keeps {100 * min(keep):.0f}-{100 * max(keep):.0f} % of the own-pair "
+        "SSHI power)"
+        + (
+            f" and the {better} trigger is the better engineering choice, measured"
+            if better
+            else " and neither trigger wins at every alpha"
+        )
+        + f". On the uncoupled cycle dtheta over the predictor's electrode "
+        f"[{pred[0]:.3f}, {pred[1]:.3f}] lags theta(L) by {lag_p[0]:.3f} rad "
+        f"({'confirms' if lag_ok else 'refutes'} the issue's 'about 0.4 rad'), and "
+        f"over the optimal electrodes by {min(lag_u):.3f}-{max(lag_u):.3f} rad "
+        f"({min(lag_c):.3f}-{max(lag_c):.3f} rad on the coupled tip-trigger runs); "
+        f"under a sine a {lag_p[0]:.3f} rad early switch costs "
+        f"{100 * (1 - sine_p):.0f} % of the SSHI power at the optimal load "
+        f"({'confirms' if sine_ok else 'refutes'} 'about a quarter'), and an "
+        f"early switch by the optimal electrodes' lags "
+        f"{100 * (1 - max(sine)):.0f}-{100 * (1 - min(sine)):.0f} %."
+    )
+    return meas, text, [p / f for p, f in zip(eta_pair, full, strict=True)]
+
+
 def _c6_c7_c10(ds4: Any) -> list[Claim]:
     a = [float(x) for x in ds4.alpha.values]
     g_full = [float(x) for x in ds4.sshi_gain.sel(electrode="full").values]
@@ -447,6 +598,12 @@ def _c6_c7_c10(ds4: Any) -> list[Claim]:
         for x in a
         for c in ds4.circuit.values
     ]
+    own_meas, own_text, rat_pair = _own_pair(ds4)
+    dgain_pair = (
+        float(np.mean(ds4.pair_sshi_gain.values - np.array(g_full)))
+        if own_text
+        else math.nan
+    )
     bad = unconverged_electrodes(ds4)
     n_opt = ds4.sizes["alpha"] * ds4.sizes["circuit"]
     unconv = (
@@ -467,7 +624,8 @@ def _c6_c7_c10(ds4: Any) -> list[Claim]:
                 100 * (o - f) for o, f in zip(g_opt, g_full, strict=True)
             ],
             "optimal [s-, s+] (alpha x circuit)": geo,
-        },
+        }
+        | own_meas,
         ok7,
         f"optimal electrode {'raises' if improved else 'does not always raise'} "
         f"eta for both circuits; the SSHI relative gain changes by {100 * dgain:+.1f} "
@@ -475,8 +633,16 @@ def _c6_c7_c10(ds4: Any) -> list[Claim]:
         "search is local at strong coupling). At weak coupling the predictor "
         "(MODEL 6.4) gives the same optimal electrode and the same gain factor "
         "for both circuits, so the relative SSHI gain is expected to stay nearly "
-        "unchanged."
-        + (unconv and unconv + " and the gain change is uncertain in both directions."),
+        "unchanged; the predictor assumes switches at the pair's own extrema, so "
+        "with the tip trigger that expectation holds for the full electrode only."
+        + (unconv and unconv + " and the gain change is uncertain in both directions.")
+        + (
+            own_text
+            and own_text
+            + " With the own-pair trigger the SSHI relative gain changes by "
+            f"{100 * dgain_pair:+.1f} points on average (paper's trigger: "
+            f"{100 * dgain:+.1f})."
+        ),
         partly=improved,
     )
     allr = [r for v in rat.values() for r in v]
@@ -493,10 +659,20 @@ def _c6_c7_c10(ds4: Any) -> list[Claim]:
             "eta_opt/eta_full standard": rat["standard"],
             "eta_opt/eta_full SSHI": rat["sshi_rlc"],
             "weak-coupling predicted gain": pg,
-        },
+        }
+        | ({"eta_opt/eta_full SSHI, own-pair trigger": rat_pair} if rat_pair else {}),
         ok10,
         f"measured gain factors {min(allr):.2f}-{max(allr):.2f} "
-        f"(weak-coupling predictor {pg[0]:.2f})."
+        f"(weak-coupling predictor {pg[0]:.2f}) with the paper's trigger "
+        "(extrema of theta(L))"
+        + (
+            f"; with the own-pair trigger the SSHI factor is "
+            f"{min(rat_pair):.2f}-{max(rat_pair):.2f} (the verdict grades the "
+            "paper's trigger; see C7 for the comparison)"
+            if rat_pair
+            else ""
+        )
+        + "."
         + (unconv and unconv + ", and so are these gain factors."),
     )
     return [c6, c7, c10]

@@ -7,6 +7,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from piezoflag.case.toml import PAPER_FLAG
+from piezoflag.circuits.switching import Trigger
 from piezoflag.params.flag import FlagParams
 from piezoflag.params.options import SolverOptions
 
@@ -15,6 +16,7 @@ __all__ = [
     "BETA_OPEN",
     "FULL",
     "GAMMA_LC",
+    "PAPER_TRIGGER",
     "QUICK",
     "Q_I",
     "Resolution",
@@ -26,6 +28,14 @@ __all__ = [
 ALPHA_EXP, Q_I, GAMMA_LC = 0.065, 1.9, 180.0
 #: "Open circuit" load of Fig. 1(d).
 BETA_OPEN = 1.0e4
+#: Switching trigger of every SSHI circuit of the figures. [SSHI16] §2.2
+#: ("Standard and SSHI energy harvesting"): "the inductive branch is closed
+#: when θ(L) reaches its maximal and minimal values", i.e. at the extrema of
+#: the tip angle, whatever the electrode. For the full-length pair the pair's
+#: own Δθ = θ(1) − θ(0) = θ(1), so ``"tip"`` and ``"pair"`` are one signal
+#: there (Figs. 1d, 2, 3, 5); they differ on the partial electrodes of Fig. 4,
+#: which also reports the own-pair trigger beside it.
+PAPER_TRIGGER: Trigger = "tip"
 
 
 @dataclass(frozen=True, kw_only=True)

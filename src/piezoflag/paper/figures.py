@@ -41,20 +41,24 @@ import numpy as np
 from piezoflag._version import __version__
 from piezoflag.analysis.electrode import (
     ElectrodePrediction,
+    angle_harmonic,
     optimal_x,
     optimize_electrode,
     predict_electrode,
 )
 from piezoflag.analysis.limit_cycle import LimitCycle, limit_cycle, params_dict
+from piezoflag.circuits.electrode import ElectrodePair
 from piezoflag.circuits.registry import Circuit
 from piezoflag.circuits.sshi import SSHICircuit, p_sshi
 from piezoflag.circuits.sshi_rlc import SSHIRLCCircuit
 from piezoflag.circuits.standard import StandardCircuit, p_standard
+from piezoflag.circuits.switching import Trigger
 from piezoflag.paper.constants import (
     ALPHA_EXP,
     BETA_OPEN,
     FULL,
     GAMMA_LC,
+    PAPER_TRIGGER,
     Q_I,
     QUICK,
     Resolution,
@@ -76,6 +80,8 @@ from piezoflag.params.options import SolverOptions
 __all__ = [
     "FIGURES",
     "FULL",
+    "OWN_PAIR_TRIGGER",
+    "PAIR_BETA_FACTOR",
     "QUICK",
     "Resolution",
     "figure_1d",
@@ -86,6 +92,7 @@ __all__ = [
     "load_figure_data",
     "make_figure",
     "optimum_over_beta",
+    "phase_lag",
     "spectral_fraction",
     "summarize",
 ]
@@ -151,7 +158,9 @@ def figure_1d(res: Resolution = FULL) -> Any:
     flag, opts = resolution_flag(res), resolution_options(res)
     circs = {
         "standard": StandardCircuit(alpha=ALPHA_EXP, beta=BETA_OPEN),
-        "sshi": SSHICircuit(alpha=ALPHA_EXP, beta=BETA_OPEN, q_i=Q_I),
+        "sshi": SSHICircuit(
+            alpha=ALPHA_EXP, beta=BETA_OPEN, q_i=Q_I, trigger=PAPER_TRIGGER
+        ),
     }
     out = pmap(
         _task_series, [(flag, c, opts, 3, 1500) for c in circs.values()], res.jobs
@@ -212,8 +221,10 @@ def figure_2(res: Resolution = FULL) -> Any:
     flag, opts = resolution_flag(res), resolution_options(res)
     circs = {
         "standard": StandardCircuit(alpha=ALPHA_EXP, beta=1.0),
-        "sshi": SSHICircuit(alpha=ALPHA_EXP, beta=1.0, q_i=Q_I),
-        "sshi_rlc": SSHIRLCCircuit(alpha=ALPHA_EXP, beta=1.0, q_i=Q_I, gamma=GAMMA_LC),
+        "sshi": SSHICircuit(alpha=ALPHA_EXP, beta=1.0, q_i=Q_I, trigger=PAPER_TRIGGER),
+        "sshi_rlc": SSHIRLCCircuit(
+            alpha=ALPHA_EXP, beta=1.0, q_i=Q_I, gamma=GAMMA_LC, trigger=PAPER_TRIGGER
+        ),
     }
     out = []
     for c in circs.values():
@@ -270,11 +281,14 @@ FIG3_RUNS = (
 
 
 def _circuit(kind: str, alpha: float, beta: float, q_i: float = Q_I) -> Circuit:
+    """The figures' circuits; the SSHI ones switch on :data:`PAPER_TRIGGER`."""
     if kind == "standard":
         return StandardCircuit(alpha=alpha, beta=beta)
     if kind == "sshi":
-        return SSHICircuit(alpha=alpha, beta=beta, q_i=q_i)
-    return SSHIRLCCircuit(alpha=alpha, beta=beta, q_i=q_i, gamma=GAMMA_LC)
+        return SSHICircuit(alpha=alpha, beta=beta, q_i=q_i, trigger=PAPER_TRIGGER)
+    return SSHIRLCCircuit(
+        alpha=alpha, beta=beta, q_i=q_i, gamma=GAMMA_LC, trigger=PAPER_TRIGGER
+    )
 
 
 def figure_3(res: Resolution = FULL) -> Any:
@@ -323,6 +337,77 @@ def figure_3(res: Resolution = FULL) -> Any:
 # ---------------------------------------------------------------------------
 
 
+#: Own-pair rerun of Fig. 4: β searched within this factor of the tip-trigger
+#: optimum, on the tip trigger's optimal electrode (no new electrode search).
+PAIR_BETA_FACTOR = 2.0
+#: Trigger of that rerun: extrema of the pair's own Δθ = θ(s⁺) − θ(s⁻).
+OWN_PAIR_TRIGGER: Trigger = "pair"
+
+
+def phase_lag(lc: LimitCycle, s_minus: float, s_plus: float) -> float:
+    """Lag [rad] of Δθ = θ(s⁺) − θ(s⁻) behind θ(L), at the flapping fundamental.
+
+    arg(Θ(1)/(Θ(s⁺) − Θ(s⁻))) with Θ the first harmonic of
+    :func:`~piezoflag.analysis.electrode.angle_harmonic` (θ ≈ Re(Θ e^{iωt})),
+    wrapped to (−π, π]; > 0 when the pair's Δθ peaks after the tip angle, so
+    that the tip trigger switches that much before the pair's own extremum.
+    Zero for the full-length pair (Δθ = θ(1) − θ(0) = θ(1)).
+    """
+    _, th, _ = angle_harmonic(lc, np.array([s_minus, s_plus, 1.0]))
+    return float(np.angle(th[2] / (th[1] - th[0])))
+
+
+def _own_pair_optimum(
+    flag: FlagParams,
+    circuit: SSHICircuit | SSHIRLCCircuit,
+    best: dict[str, float],
+    res: Resolution,
+) -> tuple[dict[str, float], float]:
+    """The SSHI electrode ``best`` (found with the tip trigger) with the own-pair
+    trigger: bounded Brent on ln β within :data:`PAIR_BETA_FACTOR` of the tip
+    optimum, starting with the tip's β itself (a few limit cycles).
+
+    Returns the record at the best β and the lag of :func:`phase_lag` on it.
+    """
+    from scipy.optimize import minimize_scalar
+
+    opts = resolution_options(res)
+    circ = dataclasses.replace(circuit, trigger=OWN_PAIR_TRIGGER)
+    runs: dict[float, LimitCycle] = {}
+
+    def run(u: float) -> LimitCycle:
+        if u not in runs:
+            c = dataclasses.replace(circ, beta=math.exp(u))
+            pair = ElectrodePair(
+                s_minus=best["s_minus"], s_plus=best["s_plus"], circuit=c
+            )
+            runs[u] = limit_cycle(flag, (pair,), opts)
+        return runs[u]
+
+    def score(u: float) -> float:
+        lc = run(u)
+        ok = lc.valid and not lc.blew_up and lc.fluttering
+        return float(lc.efficiency) if ok and math.isfinite(lc.efficiency) else 0.0
+
+    u0, h = math.log(best["beta"]), math.log(PAIR_BETA_FACTOR)
+    score(u0)
+    minimize_scalar(
+        lambda u: -score(u),
+        bounds=(u0 - h, u0 + h),
+        method="bounded",
+        options={"xatol": res.beta_xatol},
+    )
+    u = max(runs, key=score)
+    rec = summarize(runs[u])
+    rec.update(
+        beta=math.exp(u),
+        s_minus=best["s_minus"],
+        s_plus=best["s_plus"],
+        n_evaluations=float(len(runs)),
+    )
+    return rec, phase_lag(runs[u], best["s_minus"], best["s_plus"])
+
+
 def _task_fig4(
     flag: FlagParams, circuit: Circuit, base: LimitCycle, res: Resolution
 ) -> dict[str, dict[str, float]]:
@@ -355,8 +440,10 @@ def _task_fig4(
         s_plus=opt.s_plus,
         n_evaluations=float(opt.n_evaluations),
     )
+    lag_run = phase_lag(opt.result, opt.s_minus, opt.s_plus)
     if full["valid"] and full["efficiency"] > best["efficiency"]:
         best = dict(full)  # the full electrode is admissible: keep the better one
+        lag_run = 0.0  # Δθ of the full pair is θ(L) itself
     pred_rec = {
         "s_minus": pred.s_minus,
         "s_plus": pred.s_plus,
@@ -364,17 +451,38 @@ def _task_fig4(
         "efficiency": pred.efficiency,
         "efficiency_full": pred.efficiency_full,
     }
-    return {"full": full, "optimal": best, "prediction": pred_rec}
+    out = {"full": full, "optimal": best, "prediction": pred_rec}
+    if isinstance(circuit, SSHICircuit | SSHIRLCCircuit):
+        own, lag_own = _own_pair_optimum(flag, circuit, best, res)
+        out["own_pair"] = own
+        out["lag"] = {
+            "predictor": phase_lag(base, pred.s_minus, pred.s_plus),
+            "uncoupled": phase_lag(base, best["s_minus"], best["s_plus"]),
+            "coupled_tip": lag_run,
+            "coupled_pair": lag_own,
+        }
+    return out
 
 
 def figure_4(res: Resolution = FULL) -> Any:
     """Fig. 4: η at the optimal β vs α; full-length and optimal electrode.
 
-    For each α and circuit (standard; SSHI with Q_i = 1.9, Γ = 180) the load
+    For each α and circuit (standard; SSHI with Q_i = 1.9, Γ = 180, switched
+    at the extrema of θ(L) as in the paper, :data:`PAPER_TRIGGER`) the load
     is optimised (bounded Brent on ln β) for the full-length pair, and the
     electrode [s⁻, s⁺] jointly with β by
     :func:`~piezoflag.electrode.optimize_electrode` (weak-coupling predictor,
     coarse grid, Nelder–Mead). Panel (b) is η_SSHI/η_std − 1.
+
+    Beside it, the SSHI optimal electrode is rerun with the own-pair trigger
+    (extrema of its own Δθ, :data:`OWN_PAIR_TRIGGER`) at its own optimal β
+    (:func:`_own_pair_optimum`; the electrode is the tip trigger's, not
+    searched again): variables ``pair_*`` over ``alpha``, with
+    ``pair_sshi_gain`` against the standard optimal electrode, and the lag of
+    Δθ behind θ(L) (:func:`phase_lag`) on the uncoupled cycle, over the
+    weak-coupling predictor's electrode (``lag_predictor``) and over the
+    optimal one (``lag_uncoupled``), and on the two coupled runs
+    (``lag_coupled_tip``, ``lag_coupled_pair``).
     """
     t0 = time.perf_counter()
     flag, opts = resolution_flag(res), resolution_options(res)
@@ -398,6 +506,15 @@ def figure_4(res: Resolution = FULL) -> Any:
         )
     eta = data["efficiency"][1]
     data["sshi_gain"] = (("alpha", "electrode"), eta[:, 1, :] / eta[:, 0, :] - 1.0)
+    own = [o for o in out if "own_pair" in o]  # the SSHI tasks, in alpha order
+    for k in (*keys, "n_evaluations"):
+        data[f"pair_{k}"] = ("alpha", np.array([o["own_pair"][k] for o in own]))
+    data["pair_sshi_gain"] = (
+        "alpha",
+        data["pair_efficiency"][1] / eta[:, 0, 1] - 1.0,
+    )
+    for k in ("predictor", "uncoupled", "coupled_tip", "coupled_pair"):
+        data[f"lag_{k}"] = ("alpha", np.array([o["lag"][k] for o in own]))
     ds = xr.Dataset(
         data,
         coords={
@@ -410,6 +527,9 @@ def figure_4(res: Resolution = FULL) -> Any:
         "flag": params_dict(flag, ()),
         "q_i": Q_I,
         "gamma": GAMMA_LC,
+        "trigger": PAPER_TRIGGER,
+        "pair_trigger": OWN_PAIR_TRIGGER,
+        "pair_beta_factor": PAIR_BETA_FACTOR,
         "electrode_search": {
             "grid": res.electrode_grid,
             "step": res.electrode_step,
@@ -437,7 +557,9 @@ def figure_5(res: Resolution = FULL) -> Any:
     flag, opts = resolution_flag(res), resolution_options(res)
     alpha = 0.25
     circs = [
-        SSHIRLCCircuit(alpha=alpha, beta=1.0, q_i=q, gamma=GAMMA_LC)
+        SSHIRLCCircuit(
+            alpha=alpha, beta=1.0, q_i=q, gamma=GAMMA_LC, trigger=PAPER_TRIGGER
+        )
         for q in res.q_values_fig5
     ]
     out = []

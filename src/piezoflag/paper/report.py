@@ -25,6 +25,7 @@ from piezoflag.analysis.limit_cycle import (
     VALID_MAX_AMPLITUDE,
     VALID_MAX_TIP_SLOPE,
 )
+from piezoflag.paper.beyond import beyond_html, beyond_markdown, make_circuits_figure
 from piezoflag.paper.claims import VERDICTS, Claim, evaluate_claims
 from piezoflag.paper.figures import FIGURES, make_figure
 from piezoflag.paper.optima import electrode_search_notes
@@ -46,7 +47,10 @@ _CAPTIONS = {
     "3": "Fig. 3: phase portraits (theta(L), theta_dot(L)) and voltage cycles "
     "(theta(L), v), alpha = 0.05 and 0.5, beta = 0.9 (standard) and 4 (SSHI).",
     "4": "Fig. 4: (a) efficiency at the optimal beta vs alpha, full-length and optimal "
-    "electrode; (b) relative SSHI gain.",
+    "electrode; (b) relative SSHI gain. SSHI switches at the extrema of theta(L), "
+    "the paper's trigger ([SSHI16] Sec. 2.2); blue dotted triangles: the own-pair "
+    "trigger (extrema of the pair's own dtheta) on the same optimal electrode, at "
+    "its own optimal beta (see C7).",
     "5": "Fig. 5: SSHI efficiency vs beta for several Q_i, alpha = 0.25, Gamma = 180; "
     "(b) eta_max and beta_opt vs Q_i.",
 }
@@ -206,6 +210,7 @@ def write_report(
             f"{', reused' if meta['reused'].get(name) else ''}).",
             "",
         ]
+    md += beyond_markdown(meta.get("beyond"))  # piezoflag.paper.beyond
     md += ["## Conventions", "", "```", json.dumps(CONVENTIONS, indent=2), "```", ""]
     md_path = outdir / "report.md"
     md_path.write_text("\n".join(md), encoding="utf-8")
@@ -254,6 +259,7 @@ def write_report(
                 f"src='data:image/png;base64,{b64}'><p>{esc(_CAPTIONS.get(name, ''))}"
                 "</p>"
             )
+    h += beyond_html(meta.get("beyond"))  # piezoflag.paper.beyond
     h.append("</body></html>")
     html_path = outdir / "report.html"
     html_path.write_text("\n".join(h), encoding="utf-8")
@@ -267,6 +273,7 @@ def reproduce(
     jobs: int | None = None,
     reuse: bool = False,
     figures: tuple[str, ...] | None = None,
+    beyond: bool = True,
 ) -> dict[str, Any]:
     """Compute every figure, evaluate the claims, write the report.
 
@@ -282,6 +289,9 @@ def reproduce(
         Reuse existing ``fig*.nc`` of the same resolution and version.
     figures
         Subset of figure names (default: all).
+    beyond
+        Also compute figure ``circuits`` and the "Beyond the paper" section
+        (:mod:`piezoflag.paper.beyond`; default on).
 
     Returns
     -------
@@ -303,13 +313,21 @@ def reproduce(
             if r["reused"]
             else time.perf_counter() - t1
         )
+    extra = (
+        make_circuits_figure(out, quick=quick, jobs=jobs, reuse=reuse)
+        if beyond
+        else None
+    )
     claims = evaluate_claims(datasets)
     meta = {
+        "beyond": extra,
         "resolution": "quick" if quick else "full",
         "total_seconds": time.perf_counter() - t0,
         "figure_seconds": secs,
         "reused": reused,
     }
+    if extra is not None:
+        secs["circuits"] = extra["seconds"]
     paths = write_report(out, datasets, claims, meta)
     claims_json = Path(out) / "claims.json"
     claims_json.write_text(

@@ -270,3 +270,60 @@ def test_c7_c10_state_an_unconverged_electrode_search() -> None:
     assert good["C7"].measured["optima keeping the predictor's length"] == "0 of 4"
     # the gain factor itself (2x) is graded the same either way
     assert bad["C10"].verdict == good["C10"].verdict == "reproduced"
+
+
+def _with_own_pair(ds: xr.Dataset, ratio: float = 1.3) -> xr.Dataset:
+    """Add the own-pair trigger variables of figure_4: the SSHI optimal
+    electrode rerun with trigger="pair" is ``ratio`` x the tip trigger's η;
+    the pair's Δθ lags θ(L) by 0.398 rad over the predictor's electrode."""
+    tip = ds.efficiency.sel(circuit="sshi_rlc", electrode="optimal").values
+    std = ds.efficiency.sel(circuit="standard", electrode="optimal").values
+    n = ds.sizes["alpha"]
+    out = ds.assign(
+        pair_efficiency=("alpha", ratio * tip),
+        pair_beta=("alpha", np.full(n, 3.1)),
+        pair_valid=("alpha", np.ones(n)),
+        pair_saturated=("alpha", np.ones(n)),
+        pair_sshi_gain=("alpha", ratio * tip / std - 1.0),
+        lag_predictor=("alpha", np.full(n, 0.398)),
+        lag_uncoupled=("alpha", np.full(n, 0.35)),
+        lag_coupled_tip=("alpha", np.full(n, 0.36)),
+        lag_coupled_pair=("alpha", np.full(n, 0.36)),
+    )
+    out.attrs["parameters"] = json.dumps({"q_i": 1.9, "trigger": "tip"})
+    return out
+
+
+def test_c7_c10_report_both_triggers() -> None:
+    """C7 and C10 give the paper's (tip) and the own-pair trigger's numbers,
+    the measured lag against the issue's "about 0.4 rad", the sine cost of
+    switching that early (27 % at 0.398 rad: "about a quarter") and the better
+    trigger; the verdicts still grade the paper's trigger. A dataset without
+    the own-pair variables (older files) gives the old text."""
+    old = {c.id: c for c in evaluate_claims({"4": _fig4(converged=True)})}
+    new = {
+        c.id: c for c in evaluate_claims({"4": _with_own_pair(_fig4(converged=True))})
+    }
+    c7, c10 = new["C7"], new["C10"]
+    assert "own-pair" not in old["C7"].reason + old["C10"].reason
+    assert "extrema of theta(L)" in c7.reason and "own-pair trigger" in c7.reason
+    assert "1.300-1.300x the tip trigger's" in c7.reason
+    assert "the own-pair trigger is the better engineering choice" in c7.reason
+    assert "lags theta(L) by 0.398 rad (confirms the issue's 'about 0.4 rad')" in (
+        c7.reason
+    )
+    assert "early switch costs 27 % of the SSHI power" in c7.reason
+    assert "confirms 'about a quarter'" in c7.reason
+    assert c7.measured["eta_pair/eta_tip"] == pytest.approx([1.3, 1.3])
+    assert c7.measured["beta_opt pair"] == [3.1, 3.1]
+    assert "own-pair trigger the SSHI factor is 2.60-2.60" in c10.reason
+    assert c10.measured["eta_opt/eta_full SSHI, own-pair trigger"] == pytest.approx(
+        [2.6, 2.6]
+    )
+    assert c7.verdict == old["C7"].verdict and c10.verdict == old["C10"].verdict
+    # a tip trigger that wins is named as such
+    tip = {
+        c.id: c
+        for c in evaluate_claims({"4": _with_own_pair(_fig4(converged=True), 0.8)})
+    }
+    assert "the tip trigger is the better engineering choice" in tip["C7"].reason
