@@ -17,6 +17,7 @@ from typing import Any
 import numpy as np
 
 __all__ = [
+    "plot_circuits",
     "plot_fig1d",
     "plot_fig2",
     "plot_fig3",

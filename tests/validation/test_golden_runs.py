@@ -54,7 +54,11 @@ def test_golden_run(name: str) -> None:
     flag, pairs, okw = record_golden.cases()[name]
     got = record_golden.record_one(flag, pairs, okw)
     ref = GOLDEN[name]
-    assert set(got) == set(ref)
+    # keys the result gained after the recording; none of these circuits has
+    # a storage, so the recorded runs made no correction
+    added = {"storage_corrections"}
+    assert set(got) - added == set(ref)
+    assert got["storage_corrections"] == 0
     errs: list[str] = []
     for key in sorted(ref):
         if key == "balance_residual" and isinstance(ref[key], float):

@@ -48,7 +48,7 @@ from piezoflag.circuits.motion import SampledMotion, SineMotion
 from piezoflag.circuits.prescribed import simulate_prescribed
 from piezoflag.circuits.registry import CIRCUIT_KINDS
 from piezoflag.model.modes import mode_shapes
-from piezoflag.paper.constants import GAMMA_LC, Q_I
+from piezoflag.paper.constants import GAMMA_LC, PAPER_TRIGGER, Q_I
 from piezoflag.paper.datasets import import_xarray, pmap
 from piezoflag.paper.figures import load_figure_data
 from piezoflag.params.flag import FlagParams
@@ -263,7 +263,7 @@ def make_circuit(kind: str, alpha: float, beta: float, **extra: float) -> Any:
     names = {f.name for f in dataclasses.fields(cls)}
     kw: dict[str, Any] = {"alpha": alpha, "beta": beta}
     if "trigger" in names:
-        kw["trigger"] = "tip"
+        kw["trigger"] = PAPER_TRIGGER
     if "q_i" in names:
         kw["q_i"] = Q_I
     if "gamma" in names:
@@ -571,7 +571,7 @@ def figure_circuits(st: BeyondSettings = BEYOND_FULL) -> Any:
         ds[name].attrs = {"long_name": f"{name}: {what}"}
     params = {
         "flag": dataclasses.asdict(flag),
-        **dict(q_i=Q_I, gamma=GAMMA_LC, trigger="tip", c_store=100.0, rho=0.0),
+        **dict(q_i=Q_I, gamma=GAMMA_LC, trigger=PAPER_TRIGGER, c_store=100.0, rho=0.0),
         "alpha_ref_prescribed": ALPHA_REF,
         "electrodes": {e: list(v) for e, v in elec.items()},
         "electrode_choice": "weak-coupling optimum of predict_electrode (circuit-"
