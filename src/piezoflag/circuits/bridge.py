@@ -25,7 +25,7 @@ from __future__ import annotations
 
 import math
 import re
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -46,6 +46,7 @@ __all__ = [
     "check_netlist_args",
     "diode_card",
     "diode_forward_drop",
+    "ideal_storage_voltage",
     "switch_pulse",
 ]
 
@@ -308,4 +309,16 @@ def switch_pulse(
     return (
         f"V{name} {name} 0 PULSE(0 1 {t_first!r} {edge!r} {edge!r} "
         f"{width!r} {half!r})\n"
+    )
+
+
+def ideal_storage_voltage(
+    c: Any, omega: float, theta0: float, u_star: float, ell: float
+) -> float:
+    """A DC circuit's charge-balance storage voltage with ideal diodes, the
+    netlists' default initial condition (a real diode card sets its own
+    drop): ``c.storage_voltage`` at ``diode_drop = 0``."""
+    ideal = replace(c, diode_drop=0.0)
+    return float(
+        ideal.storage_voltage(omega=omega, theta0=theta0, u_star=u_star, ell=ell)
     )

@@ -23,10 +23,13 @@ from piezoflag.errors import check_range
 
 __all__ = [
     "SSHICircuit",
+    "check_inversion",
     "inversion_from_q_i",
+    "inversion_of",
     "p_sshi",
     "p_sshi_high_q",
     "q_i_from_inversion",
+    "resolved_loop",
     "sshi_inversion_loss",
     "sshi_max_power_ratio",
     "sshi_optimum",
@@ -66,6 +69,35 @@ def q_i_from_inversion(inversion: float) -> float:
         "inversion", inversion, low=0.0, high=1.0, low_open=True, high_open=True
     )
     return -math.pi / (2.0 * math.log(g))
+
+
+def check_inversion(c: Any) -> None:
+    """Validate and store ``q_i`` (> 0) and ``inversion`` (γ in [0, 1) or
+    ``None``) on the (frozen) parameters ``c`` of any inverting circuit."""
+    q_i = check_range("q_i", c.q_i, low=0.0, high=1e4, low_open=True)
+    if c.inversion is not None:
+        inv = check_range("inversion", c.inversion, low=0.0, high=1.0, high_open=True)
+        object.__setattr__(c, "inversion", inv)
+    object.__setattr__(c, "q_i", q_i)
+
+
+def inversion_of(c: Any) -> float:
+    """The inversion coefficient γ a circuit uses: its ``inversion`` if given,
+    else exp(−π/(2 Q_i))."""
+    if c.inversion is not None:
+        return float(c.inversion)
+    return inversion_from_q_i(c.q_i)
+
+
+def resolved_loop(c: Any, big_gamma: float) -> tuple[float, float, float]:
+    """(ζ, edge, width) of a netlist's resolved inversion loop at Γ: the series
+    loss ζ = 1/√(1 + 4 Q_i²) that inverts by γ, the PULSE edge and the closed
+    time, half the damped period π/(Γ√(1 − ζ²)) (docs/model.md §5.5.5)."""
+    q_i = c.q_i if c.inversion is None else q_i_from_inversion(c.inversion)
+    zeta = 1.0 / math.sqrt(1.0 + 4.0 * q_i**2)
+    edge = 1e-4 * math.pi / big_gamma
+    width = math.pi / (big_gamma * math.sqrt(1 - zeta**2)) - edge
+    return zeta, edge, width
 
 
 @dataclass(frozen=True, kw_only=True, slots=True)
@@ -116,24 +148,13 @@ class SSHICircuit:
 
     def __post_init__(self) -> None:
         check_alpha_beta(self.alpha, self.beta)
-        q_i = check_range("q_i", self.q_i, low=0.0, high=1e4, low_open=True)
-        if self.inversion is not None:
-            inv = check_range(
-                "inversion", self.inversion, low=0.0, high=1.0, high_open=True
-            )
-            object.__setattr__(self, "inversion", inv)
+        check_inversion(self)
         check_switch_options(self)
         # store plain Python numbers (a NumPy scalar would break JSON output)
         for name in ("alpha", "beta", "switch_delay", "lockout", "hysteresis"):
             object.__setattr__(self, name, float(getattr(self, name)))
-        object.__setattr__(self, "q_i", q_i)
 
-    @property
-    def gamma_inv(self) -> float:
-        """Inversion coefficient γ actually used."""
-        if self.inversion is not None:
-            return float(self.inversion)
-        return inversion_from_q_i(self.q_i)
+    gamma_inv = property(inversion_of, doc="Inversion coefficient γ actually used.")
 
     def describe(self) -> dict[str, Any]:
         """Parameters beyond α and β, for result files."""
@@ -242,11 +263,8 @@ class SSHICircuit:
             )
         omega, ell = float(omega), float(ell)
         big_gamma = 100.0 * omega if gamma is None else float(gamma)
-        q_i = self.q_i if self.inversion is None else q_i_from_inversion(self.inversion)
-        zeta = 1.0 / math.sqrt(1.0 + 4.0 * q_i**2)
+        zeta, edge, width = resolved_loop(self, big_gamma)
         period = 2 * math.pi / omega
-        edge = 1e-4 * math.pi / big_gamma
-        width = math.pi / (big_gamma * math.sqrt(1 - zeta**2)) - edge
         t_stop = n_periods * period
         tmax = math.pi / big_gamma / 400
         amp = float(self.alpha / u_star * theta0 * omega)

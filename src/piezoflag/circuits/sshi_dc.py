@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -23,6 +23,7 @@ from piezoflag.circuits.bridge import (
     bridge_deck,
     check_bridge,
     check_netlist_args,
+    ideal_storage_voltage,
     switch_pulse,
 )
 from piezoflag.circuits.hybrid import (
@@ -31,7 +32,7 @@ from piezoflag.circuits.hybrid import (
     Transition,
     jump_loss_form,
 )
-from piezoflag.circuits.sshi import inversion_from_q_i, q_i_from_inversion
+from piezoflag.circuits.sshi import check_inversion, inversion_of, resolved_loop
 from piezoflag.circuits.switching import Trigger, check_switch_options, switch_law
 from piezoflag.errors import check_range
 
@@ -106,23 +107,12 @@ class SSHIDCCircuit:
     def __post_init__(self) -> None:
         check_alpha_beta(self.alpha, self.beta)
         check_bridge(self)
-        q_i = check_range("q_i", self.q_i, low=0.0, high=1e4, low_open=True)
-        if self.inversion is not None:
-            inv = check_range(
-                "inversion", self.inversion, low=0.0, high=1.0, high_open=True
-            )
-            object.__setattr__(self, "inversion", inv)
+        check_inversion(self)
         check_switch_options(self)
         for name in ("alpha", "beta", "switch_delay", "lockout", "hysteresis"):
             object.__setattr__(self, name, float(getattr(self, name)))
-        object.__setattr__(self, "q_i", q_i)
 
-    @property
-    def gamma_inv(self) -> float:
-        """Inversion coefficient γ actually used."""
-        if self.inversion is not None:
-            return float(self.inversion)
-        return inversion_from_q_i(self.q_i)
+    gamma_inv = property(inversion_of, doc="Inversion coefficient γ actually used.")
 
     def describe(self) -> dict[str, Any]:
         """Parameters beyond α and β, for result files."""
@@ -259,10 +249,7 @@ class SSHIDCCircuit:
         omega, ell = float(omega), float(ell)
         check_netlist_args(n_periods, gamma)
         big_gamma = 100.0 * omega if gamma is None else float(gamma)
-        q_i = self.q_i if self.inversion is None else q_i_from_inversion(self.inversion)
-        zeta = 1.0 / math.sqrt(1.0 + 4.0 * q_i**2)
-        edge = 1e-4 * math.pi / big_gamma
-        width = math.pi / (big_gamma * math.sqrt(1.0 - zeta**2)) - edge
+        zeta, edge, width = resolved_loop(self, big_gamma)
         bridge_in = "a"
         r_loop = 2.0 * zeta / (ell * big_gamma) - ron
         extra = (
@@ -274,10 +261,7 @@ class SSHIDCCircuit:
         )
         extra += SWITCH_CARD.format(ron=ron) + "\n"
         if storage_v0 is None:
-            ideal = replace(self, diode_drop=0.0)
-            storage_v0 = ideal.storage_voltage(
-                omega=omega, theta0=theta0, u_star=u_star, ell=ell
-            )
+            storage_v0 = ideal_storage_voltage(self, omega, theta0, u_star, ell)
         return bridge_deck(
             title="* sshi-dc: resolved switch, diode bridge, prescribed theta",
             amp=float(self.alpha / u_star * theta0 * omega),

@@ -4,7 +4,7 @@ capacitor with the load across it (docs/circuits.md §1, §2.1)."""
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -16,7 +16,12 @@ from piezoflag.circuits.base import (
     check_alpha_beta,
     scalar_or_array,
 )
-from piezoflag.circuits.bridge import bridge, bridge_deck, check_bridge
+from piezoflag.circuits.bridge import (
+    bridge,
+    bridge_deck,
+    check_bridge,
+    ideal_storage_voltage,
+)
 from piezoflag.circuits.hybrid import HybridCircuit
 from piezoflag.errors import check_range
 
@@ -203,10 +208,7 @@ class StandardDCCircuit:
         """
         omega, ell = float(omega), float(ell)
         if storage_v0 is None:
-            ideal = replace(self, diode_drop=0.0)
-            storage_v0 = ideal.storage_voltage(
-                omega=omega, theta0=theta0, u_star=u_star, ell=ell
-            )
+            storage_v0 = ideal_storage_voltage(self, omega, theta0, u_star, ell)
         return bridge_deck(
             title="* standard DC: diode bridge onto a storage, prescribed theta",
             amp=float(self.alpha / u_star * theta0 * omega),
