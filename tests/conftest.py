@@ -19,6 +19,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -345,3 +346,48 @@ def assert_datasets_equal(
 def assert_same_dataset() -> Callable[..., None]:
     """The dataset-equality helper :func:`assert_datasets_equal` as a fixture."""
     return assert_datasets_equal
+
+
+# ---------------------------------------------------------------------------
+# ngspice (the external reference for the circuits' netlists).
+# ---------------------------------------------------------------------------
+def _ngspice_exe() -> str:
+    """The ngspice binary; skips the test without it, fails under CI (which
+    must install it, .ci/run)."""
+    exe = shutil.which("ngspice")
+    if exe is None:
+        if os.environ.get("CI"):
+            pytest.fail("ngspice not on PATH but CI is set: CI must install ngspice")
+        pytest.skip("ngspice not on PATH")
+    return exe
+
+
+@pytest.fixture
+def ngspice_exe() -> str:
+    """Path of the ngspice binary (skip without it; fail under CI)."""
+    return _ngspice_exe()
+
+
+@pytest.fixture
+def ngspice_vsq() -> Callable[[str, Path], float]:
+    """``ngspice_vsq(deck, tmp_path)``: run a netlist in batch mode and return
+    its ``.meas tran vsq`` value."""
+
+    def run(text: str, tmp_path: Path) -> float:
+        exe = _ngspice_exe()
+        (tmp_path / "circuit.cir").write_text(text)
+        out = subprocess.run(
+            [exe, "-b", "circuit.cir"],
+            cwd=tmp_path,
+            capture_output=True,
+            text=True,
+            timeout=120,
+            check=False,
+        )
+        match = re.search(r"vsq\s*=\s*([-+0-9.eE]+)", out.stdout + out.stderr)
+        assert match, (
+            f"no .meas result from ngspice:\n{out.stdout[-2000:]}\n{out.stderr[-2000:]}"
+        )
+        return float(match.group(1))
+
+    return run

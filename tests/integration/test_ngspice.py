@@ -12,10 +12,6 @@ Without ngspice the test is skipped locally, but fails when CI is set.
 
 from __future__ import annotations
 
-import os
-import re
-import shutil
-import subprocess
 from pathlib import Path
 
 import pytest
@@ -23,28 +19,6 @@ import pytest
 from piezoflag import SineMotion, SSHIRLCCircuit, StandardCircuit, simulate_prescribed
 
 pytestmark = pytest.mark.ngspice
-
-
-def _ngspice_vsq(text: str, tmp_path: Path) -> float:
-    exe = shutil.which("ngspice")
-    if exe is None:
-        if os.environ.get("CI"):
-            pytest.fail("ngspice not on PATH but CI is set: CI must install ngspice")
-        pytest.skip("ngspice not on PATH")
-    (tmp_path / "circuit.cir").write_text(text)
-    out = subprocess.run(
-        [exe, "-b", "circuit.cir"],
-        cwd=tmp_path,
-        capture_output=True,
-        text=True,
-        timeout=120,
-        check=False,
-    )
-    match = re.search(r"vsq\s*=\s*([-+0-9.eE]+)", out.stdout + out.stderr)
-    assert match, (
-        f"no .meas result from ngspice:\n{out.stdout[-2000:]}\n{out.stderr[-2000:]}"
-    )
-    return float(match.group(1))
 
 
 @pytest.mark.parametrize(
@@ -57,13 +31,15 @@ def _ngspice_vsq(text: str, tmp_path: Path) -> float:
     ],
     ids=["rlc", "rlc-flag-units", "standard", "standard-flag-units"],
 )
-def test_against_ngspice(tmp_path: Path, circuit, u_star: float, ell: float) -> None:
+def test_against_ngspice(
+    tmp_path: Path, ngspice_vsq, circuit, u_star: float, ell: float
+) -> None:
     """Γ/ω = 50, Q_i = 1.9, x = 3.558334 (resolved switch) and x = 1.1
     (resistive load), in circuit and in flag units; 1e-3 relative."""
     motion = SineMotion(theta0=1.0, omega=1.0)
     ref = simulate_prescribed(circuit, motion, u_star=u_star, ell=ell)
     text = circuit.netlist(omega=1.0, theta0=1.0, u_star=u_star, ell=ell)
-    p_spice = ell * _ngspice_vsq(text, tmp_path) / circuit.beta
+    p_spice = ell * ngspice_vsq(text, tmp_path) / circuit.beta
     rel = p_spice / ref.power - 1
     print(f"ngspice p = {p_spice:.8f}, piezoflag p = {ref.power:.8f}, rel = {rel:.2e}")
     assert abs(rel) < 1e-3

@@ -29,9 +29,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import os
 import re
-import shutil
 import subprocess
 from pathlib import Path
 
@@ -46,33 +44,6 @@ from piezoflag.circuits.sshi_series import SSHISeriesCircuit
 from piezoflag.circuits.standard_dc import StandardDCCircuit
 
 pytestmark = pytest.mark.ngspice
-
-
-def _ngspice_exe() -> str:
-    exe = shutil.which("ngspice")
-    if exe is None:
-        if os.environ.get("CI"):
-            pytest.fail("ngspice not on PATH but CI is set: CI must install ngspice")
-        pytest.skip("ngspice not on PATH")
-    return exe
-
-
-def _ngspice_vsq(text: str, tmp_path: Path) -> float:
-    exe = _ngspice_exe()
-    (tmp_path / "circuit.cir").write_text(text)
-    out = subprocess.run(
-        [exe, "-b", "circuit.cir"],
-        cwd=tmp_path,
-        capture_output=True,
-        text=True,
-        timeout=120,
-        check=False,
-    )
-    match = re.search(r"vsq\s*=\s*([-+0-9.eE]+)", out.stdout + out.stderr)
-    assert match, (
-        f"no .meas result from ngspice:\n{out.stdout[-2000:]}\n{out.stderr[-2000:]}"
-    )
-    return float(match.group(1))
 
 
 def _storage_at_zero(result, omega: float) -> float:
@@ -91,7 +62,7 @@ CIRCUITS = [
 
 
 @pytest.mark.parametrize("circuit", CIRCUITS, ids=lambda c: c.kind)
-def test_ideal_diodes_against_simulation(tmp_path: Path, circuit) -> None:
+def test_ideal_diodes_against_simulation(tmp_path: Path, ngspice_vsq, circuit) -> None:
     """Near-ideal card (N = 1e-4: drop ≈ 5e-5), c = 30, Q_i = 1.9, Γ = 100 ω;
     1e-3 relative against the hybrid automaton at the same c_store (the
     resolved switch's ≈ π/(2Γ) delay moves the parallel SSHI DC by 1.5e-4)."""
@@ -103,7 +74,7 @@ def test_ideal_diodes_against_simulation(tmp_path: Path, circuit) -> None:
         n_periods=10,
         storage_v0=_storage_at_zero(ref, omega),
     )
-    p_spice = _ngspice_vsq(text, tmp_path) / circuit.beta
+    p_spice = ngspice_vsq(text, tmp_path) / circuit.beta
     rel = p_spice / ref.power - 1
     print(
         f"{circuit.kind}: ngspice {p_spice:.8f}, piezoflag {ref.power:.8f}, {rel:.2e}"
@@ -112,11 +83,13 @@ def test_ideal_diodes_against_simulation(tmp_path: Path, circuit) -> None:
 
 
 @pytest.mark.parametrize(("u_star", "ell"), [(1.0, 1.0), (3.0, 0.4)])
-def test_sece_extraction_against_simulation(tmp_path: Path, u_star, ell) -> None:
+def test_sece_extraction_against_simulation(
+    tmp_path: Path, ngspice_exe, u_star, ell
+) -> None:
     """SECE (4.1): the energy the load receives per period from the coil
     extraction (Γ = 100 ω, trap) against the ideal jump's; 1e-3 relative
     (measured −4.7e-4, the same in flag units)."""
-    exe = _ngspice_exe()
+    exe = ngspice_exe
     circ = SECECircuit(alpha=1.0)
     ref = simulate_prescribed(
         circ, SineMotion(theta0=1.0, omega=1.0), u_star=u_star, ell=ell
@@ -156,7 +129,7 @@ def _operating_current(circuit, result, theta0: float) -> float:
 
 
 @pytest.mark.parametrize("circuit", CIRCUITS, ids=lambda c: c.kind)
-def test_realistic_diodes_drop(tmp_path: Path, circuit) -> None:
+def test_realistic_diodes_drop(tmp_path: Path, ngspice_vsq, circuit) -> None:
     """1N4148 junction at kΘ = 10, c = 30 (module docstring): the ngspice
     power drop over the constant-drop model's, 0.8 … 1.1."""
     g = circuit.gamma_inv if hasattr(circuit, "gamma_inv") else 0.0
@@ -180,7 +153,7 @@ def test_realistic_diodes_drop(tmp_path: Path, circuit) -> None:
             storage_v0=_storage_at_zero(ref, 1.0),
             diode=diode,
         )
-        powers.append(_ngspice_vsq(text, tmp_path) / circuit.beta)
+        powers.append(ngspice_vsq(text, tmp_path) / circuit.beta)
     drop_spice = powers[1] / powers[0] - 1
     drop_model = dropped.power / ideal.power - 1
     ratio = drop_spice / drop_model

@@ -14,10 +14,6 @@ Without ngspice the test is skipped locally, but fails when CI is set.
 
 from __future__ import annotations
 
-import os
-import re
-import shutil
-import subprocess
 from pathlib import Path
 
 import pytest
@@ -27,28 +23,6 @@ from piezoflag.circuits.rl_parallel import RLParallelCircuit
 from piezoflag.circuits.rl_series import RLSeriesCircuit
 
 pytestmark = pytest.mark.ngspice
-
-
-def _ngspice_vsq(text: str, tmp_path: Path) -> float:
-    exe = shutil.which("ngspice")
-    if exe is None:
-        if os.environ.get("CI"):
-            pytest.fail("ngspice not on PATH but CI is set: CI must install ngspice")
-        pytest.skip("ngspice not on PATH")
-    (tmp_path / "circuit.cir").write_text(text)
-    out = subprocess.run(
-        [exe, "-b", "circuit.cir"],
-        cwd=tmp_path,
-        capture_output=True,
-        text=True,
-        timeout=120,
-        check=False,
-    )
-    match = re.search(r"vsq\s*=\s*([-+0-9.eE]+)", out.stdout + out.stderr)
-    assert match, (
-        f"no .meas result from ngspice:\n{out.stdout[-2000:]}\n{out.stderr[-2000:]}"
-    )
-    return float(match.group(1))
 
 
 @pytest.mark.parametrize(
@@ -61,7 +35,9 @@ def _ngspice_vsq(text: str, tmp_path: Path) -> float:
     ],
     ids=["parallel", "parallel-lossy-flag-units", "series", "series-lossy-flag-units"],
 )
-def test_against_ngspice(tmp_path: Path, circuit, u_star: float, ell: float) -> None:
+def test_against_ngspice(
+    tmp_path: Path, ngspice_vsq, circuit, u_star: float, ell: float
+) -> None:
     """Ideal coils at r = 0.9 ((R3.1) x = 1, (R3.2) x = 0.3, the spec's R1
     numbers) in circuit units, and lossy coils in flag units (parallel
     Q_L ≈ 4.2 at r = 1.2; series Q_L = 10 at resonance, (R3.5)); 1e-3."""
@@ -71,7 +47,7 @@ def test_against_ngspice(tmp_path: Path, circuit, u_star: float, ell: float) -> 
     )
     closed = circuit.closed_form(omega=omega, theta0=theta0, u_star=u_star, ell=ell)
     text = circuit.netlist(omega=omega, theta0=theta0, u_star=u_star, ell=ell)
-    p_spice = ell * _ngspice_vsq(text, tmp_path) / circuit.beta
+    p_spice = ell * ngspice_vsq(text, tmp_path) / circuit.beta
     rel_closed, rel_sim = p_spice / closed - 1, p_spice / ref.power - 1
     print(
         f"ngspice p = {p_spice:.8f}, closed {closed:.8f} ({rel_closed:.2e}), "
