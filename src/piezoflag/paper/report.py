@@ -225,6 +225,23 @@ def _full_model_html(meta: dict[str, Any]) -> list[str]:
     return h
 
 
+def _search_notes(datasets: dict[str, Any], full: dict[str, Any]) -> list[str]:
+    """The electrode-search notes of Fig. 4, for each model that computed it.
+
+    With ``reproduce --model full`` both models have a Fig. 4 (``full`` holds
+    the full model's datasets), and each line says which model's search it
+    describes: an unconverged optimum of the full model weakens the full-model
+    column of C7 and C10 just as a cubic one weakens the paper's.
+    """
+    both = "4" in datasets and "4" in full
+    out: list[str] = []
+    for sets, label in ((datasets, "Cubic model"), (full, "Full model")):
+        if "4" in sets:
+            notes = electrode_search_notes(sets["4"])
+            out += [f"{label}: {ln}" if both else ln for ln in notes]
+    return out
+
+
 def write_report(
     out: str | Path, datasets: dict[str, Any], claims: list[Claim], meta: dict[str, Any]
 ) -> tuple[Path, Path]:
@@ -239,7 +256,7 @@ def write_report(
     counts = {v: sum(c.verdict == v for c in claims) for v in VERDICTS}
     flags = [ln for n, ds in datasets.items() for ln in _flag_summary(n, ds)]
     slopes = _slope_summary(datasets)
-    search = electrode_search_notes(datasets["4"]) if "4" in datasets else []
+    search = _search_notes(datasets, meta.get("full_datasets") or {})
     legend = "; ".join(f"*{v}*: {m}" for v, m in VERDICTS.items())
     md = [
         "# piezoflag reproduction of Piñeirua et al. (2016), "

@@ -19,6 +19,7 @@ from piezoflag.paper.report import (
     SPEC_MAX_TIP_SLOPE,
     _flag_summary,
     _md_table,
+    _search_notes,
     _slope_summary,
     write_report,
 )
@@ -230,3 +231,27 @@ def test_write_report_validity_grades_and_electrode_search(tmp_path) -> None:
     assert "## Electrode search" in md and "<h2>Electrode search</h2>" in page
     assert "- NOT CONVERGED: 2 of the 4 optimal electrodes" in md
     assert "<li>NOT CONVERGED: 2 of the 4 optimal electrodes" in page
+
+
+def test_search_notes_name_the_model_when_both_have_fig4() -> None:
+    """With ``reproduce --model full`` the electrode-search notes of both
+    models' Fig. 4 are listed, each line prefixed with its model (an
+    unconverged full-model optimum weakens the full-model column of C7/C10);
+    with the cubic figures alone the lines are as before, unprefixed."""
+    d4 = _slopes()["4"]
+    dims3, dims2 = d4.tip_slope_max.dims, ("alpha", "circuit")
+    fig4 = d4.assign(
+        s_minus=(dims3, np.array([[[0.0, 0.325]] * 2, [[0.0, 0.45]] * 2])),
+        s_plus=(dims3, np.array([[[1.0, 0.825]] * 2, [[1.0, 0.93]] * 2])),
+        beta=(dims3, np.full((2, 2, 2), 0.9)),
+        pred_s_minus=(dims2, np.full((2, 2), 0.325)),
+        pred_s_plus=(dims2, np.full((2, 2), 0.825)),
+        pred_beta=(dims2, np.full((2, 2), 0.888)),
+    )
+    alone = _search_notes({"4": fig4}, {})
+    assert alone and not any(ln.startswith(("Cubic", "Full")) for ln in alone)
+    both = _search_notes({"4": fig4}, {"4": fig4})
+    assert len(both) == 2 * len(alone)
+    assert both[: len(alone)] == [f"Cubic model: {ln}" for ln in alone]
+    assert both[len(alone) :] == [f"Full model: {ln}" for ln in alone]
+    assert _search_notes({"2": d4}, {}) == []
