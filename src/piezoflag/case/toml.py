@@ -60,7 +60,7 @@ PAPER_FLAG = FlagParams(u_star=14.5, m_star=0.67, h_star=0.3, c_d=1.8, n_modes=1
 
 _PAIR_GEOMETRY = ("s_minus", "s_plus", "segments")
 #: The tables of a case file, and its top-level keys.
-_TABLES = ("flag", "pairs", "solver", "sweep", "orbit", "meta")
+_TABLES = ("flag", "pairs", "solver", "sweep", "orbit", "continuation", "meta")
 _TOP_KEYS = ("allow_overlapping_pairs",)
 
 
@@ -96,6 +96,9 @@ class Case:
         The raw ``[orbit]`` table: how a sweep computes its points
         (``method = "shooting"`` and Newton's options; read and checked by
         :func:`piezoflag.sweeps.shooting.parse_orbit`).
+    continuation
+        The raw ``[continuation]`` table of ``piezoflag continue`` (read and
+        checked by :func:`piezoflag.sweeps.branch.parse_continuation`).
     source
         Where the case came from (a file name), for messages.
     allow_overlapping_pairs
@@ -110,6 +113,7 @@ class Case:
     solver: SolverOptions = field(default_factory=SolverOptions)
     sweep: dict[str, Any] = field(default_factory=dict)
     orbit: dict[str, Any] = field(default_factory=dict)
+    continuation: dict[str, Any] = field(default_factory=dict)
     source: str = "<defaults>"
     allow_overlapping_pairs: bool = False
 
@@ -124,6 +128,10 @@ class Case:
             raise TypeError(f"sweep must be a dict (got {_kind(self.sweep)}).")
         if not isinstance(self.orbit, dict):
             raise TypeError(f"orbit must be a dict (got {_kind(self.orbit)}).")
+        if not isinstance(self.continuation, dict):
+            raise TypeError(
+                f"continuation must be a dict (got {_kind(self.continuation)})."
+            )
         given: object = self.pairs  # as given: the type is checked here
         if isinstance(given, ElectrodePair) or not isinstance(given, tuple | list):
             raise TypeError(
@@ -278,6 +286,7 @@ def parse_case(data: dict[str, Any], source: str = "<dict>") -> Case:
     solver = _build(SolverOptions, _table(data, "solver", source), f"{source} [solver]")
     sweep = _table(data, "sweep", source)
     orbit = _table(data, "orbit", source)
+    continuation = _table(data, "continuation", source)
     _table(data, "meta", source)
     try:
         allow = check_bool(
@@ -289,6 +298,7 @@ def parse_case(data: dict[str, Any], source: str = "<dict>") -> Case:
             solver=solver,
             sweep=dict(sweep),
             orbit=dict(orbit),
+            continuation=dict(continuation),
             source=source,
             allow_overlapping_pairs=allow,
         )

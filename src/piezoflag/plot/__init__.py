@@ -25,6 +25,7 @@ from __future__ import annotations
 
 from piezoflag.plot.animate import animate_flag
 from piezoflag.plot.beyond import plot_bifurcation, plot_circuits, plot_validity
+from piezoflag.plot.bifurcation import branch_diagram
 from piezoflag.plot.paper import (
     plot_fig1d,
     plot_fig2,
@@ -39,6 +40,7 @@ __all__ = [
     "PLOTTERS",
     "STYLE_PATH",
     "animate_flag",
+    "branch_diagram",
     "plot_bifurcation",
     "plot_circuits",
     "plot_fig1d",

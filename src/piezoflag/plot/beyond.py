@@ -9,6 +9,7 @@ from typing import Any
 
 import numpy as np
 
+from piezoflag.plot.bifurcation import draw_branch
 from piezoflag.plot.style import (
     OKABE_ITO,
     PAGE_WIDTH,
@@ -289,20 +290,13 @@ def plot_bifurcation(ds: Any, *, fig: Any = None, axes: Any = None) -> Any:
             col = OKABE_ITO[_CASE_COLORS[k % len(_CASE_COLORS)]]
             u = np.asarray(d.u_star.values, dtype=float)
             st = np.asarray(d.stable.values, dtype=float)
-            for a, var in zip(axs, ("amplitude", "efficiency"), strict=True):
-                y = np.asarray(d[var].values, dtype=float)
-                good = np.isfinite(u) & np.isfinite(y)
-                for flag_val, style in ((1.0, "-"), (0.0, "--")):
-                    # each segment between two points of the same stability
-                    seg = good & (st == flag_val)
-                    a.plot(
-                        u,
-                        np.where(seg, y, np.nan),
-                        style,
-                        color=col,
-                        lw=1.4,
-                        label=str(case) if flag_val == 1.0 else None,
-                    )
+            # the line drawing of piezoflag continue's diagram (plot.bifurcation)
+            ys = [
+                np.asarray(d[v].values, dtype=float)
+                for v in ("amplitude", "efficiency")
+            ]
+            draw_branch(axs, u, ys, st, color=col, label=str(case))
+            for a in axs:
                 a.axvline(float(d.u_star_c), color=col, ls=":", lw=0.8)
         axs[0].set_ylabel("amplitude A (peak-to-peak, L)")
         axs[1].set_ylabel(r"efficiency $\eta$")

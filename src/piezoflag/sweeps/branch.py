@@ -9,15 +9,22 @@ version in the attributes). :func:`run_branch` continues a branch into a Zarr
 store, rewriting it after every point (written to a temporary directory and
 renamed into place, so a kill leaves the previous store whole); re-running it
 continues from the last stored point (docs/orbits.md §3.4).
+:func:`parse_continuation` reads a case file's ``[continuation]`` table (what
+``piezoflag continue CASE.toml`` runs: the parameter, its range, the method
+and step control, the store and the figure), with the command line's options
+over it.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import json
 import math
 import os
 import shutil
+from collections.abc import Mapping
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -40,7 +47,15 @@ from piezoflag.model.system import FlagSystem
 from piezoflag.params.flag import FlagParams
 from piezoflag.params.options import SolverOptions
 
-__all__ = ["BRANCH_FORMAT", "branch_dataset", "read_branch", "run_branch"]
+__all__ = [
+    "BRANCH_FORMAT",
+    "ContinuationPlan",
+    "branch_dataset",
+    "linear_threshold",
+    "parse_continuation",
+    "read_branch",
+    "run_branch",
+]
 
 #: Format tag of a branch store (attrs["format"]).
 BRANCH_FORMAT = "piezoflag-branch-1"
@@ -53,6 +68,170 @@ _METRICS = {
     "switch_loss": ("mean power lost in the switches", "mu U_inf^3"),
     "tip_slope_max": ("max |y'(1)| over the period", "1"),
 }
+
+
+#: Keys of a ``[continuation]`` table besides ContinuationOptions' fields.
+_PLAN_KEYS = ("param", "from", "to", "store", "figure", "switch")
+_OPTION_KEYS = tuple(f.name for f in dataclasses.fields(ContinuationOptions) if f.init)
+
+
+@dataclass(frozen=True, kw_only=True, slots=True)
+class ContinuationPlan:
+    """What ``piezoflag continue`` runs: a parsed ``[continuation]`` table.
+
+    Parameters
+    ----------
+    param
+        The case parameter continued (``u_star``, ``beta``, …; docs/orbits.md
+        §3.1).
+    start, stop
+        The range: the branch starts at ``start`` (TOML key ``from``) and runs
+        towards ``stop`` (``to``).
+    store
+        The branch store (``.zarr``); ``None``: the caller's default.
+    figure
+        Where the diagram goes: a path (with a suffix: that file; without:
+        ``.png`` and ``.pdf``), ``None`` for ``<store stem>.png/.pdf`` beside
+        the store, ``False`` for none.
+    switch
+        Switch to the period-2 branch at each period doubling (§3.6).
+    options
+        Method and step control.
+    """
+
+    param: str
+    start: float
+    stop: float
+    store: str | None = None
+    figure: str | bool | None = None
+    switch: bool = False
+    options: ContinuationOptions = dataclasses.field(
+        default_factory=ContinuationOptions
+    )
+
+
+def _number(table: Mapping[str, Any], key: str, where: str) -> float:
+    v = table[key]
+    if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v):
+        raise ValueError(f"{where}: {key} must be a finite number (got {key}={v!r}).")
+    return float(v)
+
+
+def parse_continuation(
+    table: Mapping[str, Any] | None,
+    overrides: Mapping[str, Any] | None = None,
+    where: str = "[continuation]",
+) -> ContinuationPlan:
+    """A :class:`ContinuationPlan` from a ``[continuation]`` table, each key
+    replaced by ``overrides[key]`` where that is not ``None`` (the command
+    line over the file).
+
+    Keys: ``param``, ``from``, ``to`` (required, from either), ``store``,
+    ``figure`` (a path, or ``false``), ``switch`` and the fields of
+    :class:`~piezoflag.analysis.continuation.ContinuationOptions`
+    (``method``, ``step``, ``min_step``, ``max_step``, ``max_points``,
+    ``corrector_iter``, ``min_amplitude``). A ``step`` above ``max_step`` is
+    lowered to it.
+
+    Examples
+    --------
+    >>> plan = parse_continuation({"param": "u_star", "from": 12.7, "to": 16.0,
+    ...     "max_step": 0.1}, {"to": 15.0})
+    >>> plan.stop, plan.options.max_step, plan.figure is None
+    (15.0, 0.1, True)
+    >>> parse_continuation({"param": "u_star", "from": 12.7})
+    Traceback (most recent call last):
+    ...
+    ValueError: [continuation]: missing to; give to = <number> in the case file or --to.
+    """
+    if table is None:
+        table = {}
+    if not isinstance(table, Mapping):
+        raise TypeError(f"{where} must be a table (got {type(table).__name__}).")
+    unknown = sorted(set(table) - set(_PLAN_KEYS) - set(_OPTION_KEYS))
+    if unknown:
+        raise ValueError(
+            f"{where}: unknown key(s) {', '.join(map(repr, unknown))}; valid keys: "
+            f"{', '.join(_PLAN_KEYS + _OPTION_KEYS)}."
+        )
+    merged = dict(table)
+    for k, v in (overrides or {}).items():
+        if v is not None:
+            merged[k] = v
+    for key, opt in (("param", "--param"), ("from", "--from"), ("to", "--to")):
+        if key not in merged:
+            hint = f"{key} = <name>" if key == "param" else f"{key} = <number>"
+            raise ValueError(
+                f"{where}: missing {key}; give {hint} in the case file or {opt}."
+            )
+    param = merged["param"]
+    if not isinstance(param, str) or not param:
+        raise ValueError(f"{where}: param must be a parameter name (got {param!r}).")
+    start, stop = _number(merged, "from", where), _number(merged, "to", where)
+    if start == stop:
+        raise ValueError(
+            f"{where}: from and to must differ (got from = to = {start!r})."
+        )
+    store = merged.get("store")
+    if store is not None and (not isinstance(store, str) or not store):
+        raise ValueError(f"{where}: store must be a path (got store={store!r}).")
+    figure = merged.get("figure")
+    if figure is True:
+        figure = None
+    if (
+        figure is not None
+        and figure is not False
+        and (not isinstance(figure, str) or not figure)
+    ):
+        raise ValueError(
+            f"{where}: figure must be a path or false (got figure={figure!r})."
+        )
+    switch = merged.get("switch", False)
+    if not isinstance(switch, bool):
+        raise ValueError(f"{where}: switch must be true or false (got {switch!r}).")
+    opts = {k: merged[k] for k in _OPTION_KEYS if k in merged}
+    if "step" in opts:
+        top = opts.get("max_step", ContinuationOptions().max_step)
+        if isinstance(top, int | float) and isinstance(opts["step"], int | float):
+            opts["step"] = min(opts["step"], top)
+    try:
+        co = ContinuationOptions(**opts)
+    except (ValueError, TypeError) as exc:
+        raise type(exc)(f"{where}: {exc}") from None
+    return ContinuationPlan(
+        param=param,
+        start=start,
+        stop=stop,
+        store=store,
+        figure=figure,
+        switch=switch,
+        options=co,
+    )
+
+
+def linear_threshold(
+    flag: FlagParams, pairs: tuple[ElectrodePair, ...], param: str
+) -> float:
+    """The linear flutter threshold U*_c of the case (docs/model.md §7.6) when
+    ``param`` is ``u_star``; NaN otherwise (the continuation's ``hopf``
+    label then locates the threshold in that parameter) or when the flag has
+    no threshold in the scan.
+
+    Examples
+    --------
+    >>> flag = FlagParams(u_star=14.5, m_star=0.67, h_star=0.3, n_modes=4)
+    >>> 12.5 < linear_threshold(flag, (), "u_star") < 12.7
+    True
+    """
+    if param != "u_star":
+        return math.nan
+    from piezoflag.errors import PiezoflagError
+    from piezoflag.model.stability import critical_velocity
+
+    try:
+        return float(critical_velocity(flag, pairs).u_star_c)
+    except PiezoflagError:
+        return math.nan
 
 
 def _point_row(p: BranchPoint) -> dict[str, Any]:
@@ -76,8 +255,16 @@ def _point_row(p: BranchPoint) -> dict[str, Any]:
     return row
 
 
-def branch_dataset(branch: Branch, options: SolverOptions | None = None) -> Any:
-    """The branch as an ``xarray.Dataset`` (see the module docstring).
+def branch_dataset(
+    branch: Branch,
+    options: SolverOptions | None = None,
+    *,
+    threshold: float = math.nan,
+) -> Any:
+    """The branch as an ``xarray.Dataset`` (see the module docstring);
+    ``threshold`` (:func:`linear_threshold`) is stored as
+    ``attrs["linear_threshold"]`` (NaN: the located ``hopf`` label's value,
+    if the branch has one).
 
     Examples
     --------
@@ -206,9 +393,29 @@ def branch_dataset(branch: Branch, options: SolverOptions | None = None) -> Any:
         "phase_condition": "y(1) = 0 with dy(1)/dt > 0",
         "label": branch.label,
         "parent": branch.parent,
+        "linear_threshold": float(threshold),
         "version": __version__,
     }
-    return xr.Dataset(data, coords=coords, attrs=attrs)
+    return _with_threshold(xr.Dataset(data, coords=coords, attrs=attrs))
+
+
+def _with_threshold(ds: Any) -> Any:
+    """``attrs["linear_threshold"]`` from the ``hopf`` label where none was
+    computed (a parameter other than U*)."""
+    thr = float(ds.attrs.get("linear_threshold", math.nan))
+    if not math.isfinite(thr) and "bifurcation_kind" in ds:
+        hopf = [
+            float(v)
+            for k, v in zip(
+                ds["bifurcation_kind"].values,
+                ds["bifurcation_value"].values,
+                strict=True,
+            )
+            if str(k) == "hopf"
+        ]
+        if hopf:
+            ds.attrs["linear_threshold"] = hopf[0]
+    return ds
 
 
 def read_branch(path: str | os.PathLike[str], group: str | None = None) -> Any:
@@ -267,6 +474,38 @@ def _resume_guess(
     return value, guess
 
 
+def _appended(prev_ds: Any, ds: Any) -> Any:
+    """``ds`` (the branch resumed from ``prev_ds``'s last point) after the
+    stored points of ``prev_ds`` but its last, with both bifurcation lists."""
+    import xarray as xr
+
+    if prev_ds is None or not prev_ds.sizes.get("point", 0):
+        return ds
+
+    def split(d: Any) -> tuple[Any, Any]:
+        bif = [v for v in d.data_vars if "bifurcation" in d[v].dims]
+        return d.drop_vars(bif), d[bif]
+
+    n_old = prev_ds.sizes["point"] - 1
+    old_pts, old_bif = split(prev_ds.isel(point=slice(0, n_old)))
+    new_pts, new_bif = split(ds)
+    # the resumed branch counts its points from the last stored one
+    k = new_bif["bifurcation_point"]
+    new_bif = new_bif.assign(bifurcation_point=k.copy(data=k.values + n_old))
+    pts = xr.concat(
+        [old_pts, new_pts],
+        dim="point",
+        data_vars="all",
+        coords="minimal",
+        join="outer",
+        fill_value=np.nan,
+    )
+    bif = xr.concat([old_bif, new_bif], dim="bifurcation")
+    merged = xr.merge([pts, bif], combine_attrs="override")
+    merged.attrs.update(ds.attrs)
+    return _with_threshold(merged)
+
+
 def run_branch(
     store: str | os.PathLike[str],
     flag: FlagParams,
@@ -302,6 +541,7 @@ def run_branch(
     """
     path = Path(store)
     get_parameter(flag, pairs, param)
+    requested = json.dumps([float(start), float(stop)])
     prev_ds = None
     guess: PeriodicOrbit | None = None
     prev_points: tuple[BranchPoint, ...] = ()
@@ -316,49 +556,32 @@ def run_branch(
             )
         res = _resume_guess(prev_ds, flag, pairs, param)
         if res is not None:
-            start, guess = res
-            if prev_ds.attrs.get("status") == "done" and start == stop:
+            last, guess = res
+            # the same range again: towards the end it was running to (the
+            # far end when it started there: no orbit at `start`)
+            same = prev_ds.attrs.get("range") == requested
+            target = float(prev_ds.attrs.get("target", stop)) if same else stop
+            finished = prev_ds.attrs.get("status") in ("done", "hopf")
+            if finished and (same or abs(last - stop) <= 1e-7 * abs(stop)):
                 return prev_ds
+            # max_points counts the whole branch: the stored points, then the
+            # new ones after the last stored point (re-solved as the start)
+            co = continuation or ContinuationOptions()
+            left = co.max_points - prev_ds.sizes["point"] + 1
+            if left < 2:
+                return prev_ds
+            continuation = dataclasses.replace(co, max_points=left)
+            start, stop = last, target
+        else:
+            prev_ds = None
+    span_attrs: dict[str, Any] = {"range": requested, "target": stop}
+    threshold = linear_threshold(flag, tuple(pairs), param)
     f0, p0 = set_parameter(flag, pairs, param, start)
     written: list[BranchPoint] = list(prev_points)
 
     def save(branch: Branch) -> Any:
-        import xarray as xr
-
-        ds = branch_dataset(branch, options)
-        if prev_ds is not None and prev_ds.sizes.get("point", 0):
-            old = prev_ds.isel(point=slice(0, prev_ds.sizes["point"] - 1))
-            old = old.drop_vars(
-                [v for v in old.data_vars if "bifurcation" in old[v].dims]
-            )
-            pts = xr.concat(
-                [
-                    old,
-                    ds.drop_vars(
-                        [v for v in ds.data_vars if "bifurcation" in ds[v].dims]
-                    ),
-                ],
-                dim="point",
-                data_vars="all",
-                coords="minimal",
-                join="outer",
-                fill_value=np.nan,
-            )
-            bif = xr.concat(
-                [
-                    prev_ds[
-                        [
-                            v
-                            for v in prev_ds.data_vars
-                            if "bifurcation" in prev_ds[v].dims
-                        ]
-                    ],
-                    ds[[v for v in ds.data_vars if "bifurcation" in ds[v].dims]],
-                ],
-                dim="bifurcation",
-            )
-            ds = xr.merge([pts, bif], combine_attrs="override")
-            ds.attrs.update(branch_dataset(branch, options).attrs)
+        ds = _appended(prev_ds, branch_dataset(branch, options, threshold=threshold))
+        ds.attrs.update(span_attrs)
         _write(ds, path)
         return ds
 
@@ -387,6 +610,7 @@ def run_branch(
     branch = run(f0, p0, param, start, stop, guess=guess)
     if branch.status == "no_start" and guess is None:
         written.clear()  # no orbit at the start: from the other end
+        span_attrs["target"] = start
         f1, p1 = set_parameter(flag, pairs, param, stop)
         branch = run(f1, p1, param, stop, start)
     branch = Branch(
@@ -402,7 +626,12 @@ def run_branch(
     ds = save(branch)
     if switch:
         ds = _switch_all(
-            path, ds, branch, (start, stop), options, continuation, orbit_options
+            path,
+            ds,
+            branch,
+            (start, stop),
+            (options, continuation, orbit_options),
+            threshold,
         )
     return ds
 
@@ -412,13 +641,16 @@ def _switch_all(
     ds: Any,
     branch: Branch,
     ends: tuple[float, float],
-    options: SolverOptions | None,
-    continuation: ContinuationOptions | None,
-    orbit_options: OrbitOptions | None,
+    settings: tuple[
+        SolverOptions | None, ContinuationOptions | None, OrbitOptions | None
+    ],
+    threshold: float,
 ) -> Any:
     """Switch at every period doubling of ``branch``; write each switched
     branch as a group of the store and list them in the primary's attrs."""
     from piezoflag.analysis.branch_switching import switch_period_doubling
+
+    options, continuation, orbit_options = settings
 
     done: list[dict[str, Any]] = []
     pds = [b for b in branch.bifurcations if b.kind == "period_doubling"]
@@ -446,7 +678,7 @@ def _switch_all(
             "message": res.message,
         }
         if res.branch is not None:
-            sub = branch_dataset(res.branch, options)
+            sub = branch_dataset(res.branch, options, threshold=threshold)
             sub.to_zarr(path, group=label, mode="w", consolidated=False)
         done.append(entry)
     ds.attrs["switched"] = json.dumps(done)

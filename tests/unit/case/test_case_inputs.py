@@ -142,8 +142,8 @@ WRONG_TYPES = [
     ("[solver]\nbackend = {a = 1}\n", ["backend must be one of 'numba'", "dict"]),
     ("[solver]\nrecord_stride = true\n", ["record_stride must be an integer"]),
     ("[solver]\nt_max = 10.0\nt_min = 20.0\n", ["t_min must be in [0, 10]"]),
-    ("foo = 1\n", ["unknown key 'foo'", "valid tables are flag, meta, orbit, pairs"]),
-    ("[foo]\n", ["unknown table [foo]", "valid tables are flag"]),
+    ("foo = 1\n", ["unknown key 'foo'", "tables are continuation, flag, meta, orbit"]),
+    ("[foo]\n", ["unknown table [foo]", "valid tables are continuation, flag"]),
 ]
 
 
