@@ -49,20 +49,26 @@ CASES = {
 def point(
     flag: FlagParams, pairs: tuple, dt: float | None, tight: bool = True
 ) -> dict[str, Any]:
-    """A, f, η and the wall time of one limit-cycle point (``tight``: saturation
-    to 1e-7, for the convergence study; else the package's defaults)."""
+    """A, f, η and the time of one limit-cycle point (``tight``: saturation
+    to 1e-7, for the convergence study; else the package's defaults).
+
+    ``seconds`` is the CPU time of this process (``time.process_time``: the
+    point runs on one thread, so on a shared machine this is the honest cost),
+    ``wall_seconds`` the elapsed time."""
     opts = (
         SolverOptions(dt=dt, saturation_tol=1e-7, stationary_window=0)
         if tight
         else SolverOptions(dt=dt)
     )
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     lc = limit_cycle(flag, pairs, opts)
+    cpu = time.process_time() - c0
     return {
         "A": lc.amplitude,
         "f": lc.frequency,
         "eta": lc.efficiency,
-        "seconds": time.perf_counter() - t0,
+        "seconds": cpu,
+        "wall_seconds": time.perf_counter() - t0,
         "status": lc.status.name,
     }
 
