@@ -4,7 +4,10 @@ Each subcommand lives in its own module ``*_cmd.py`` of this package and
 exposes ``register(subparsers) -> None``, which adds an ``argparse`` parser
 whose ``func`` default runs the command and returns an exit code, plus an
 integer ``ORDER`` (position in ``piezoflag --help``). Modules are discovered
-automatically, so adding a command touches no shared file.
+automatically, so adding a command touches no shared file. A command line
+that names its subcommand imports that subcommand's module only (found in the
+sources by :func:`command_index`), so that ``piezoflag run`` never loads the
+optimisers, stores and plotting of the other commands.
 
 Errors (house style): one line on stderr, ``piezoflag COMMAND: error: ...``,
 naming the parameter (or the file and key, or the path) and what to do, and no
@@ -38,6 +41,7 @@ import importlib
 import logging
 import os
 import pkgutil
+import re
 import signal
 import sys
 import traceback
@@ -56,6 +60,7 @@ __all__ = [
     "EXIT_INTERNAL",
     "aliases",
     "build_parser",
+    "command_index",
     "describe_error",
     "main",
     "subcommands",
@@ -135,17 +140,72 @@ class _Parser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {message}; see '{self.prog} --help'.\n")
 
 
-def _command_modules() -> list[ModuleType]:
-    mods = [
-        importlib.import_module(f"{__name__}.{m.name}")
-        for m in pkgutil.iter_modules(__path__)
-        if m.name.endswith("_cmd")
-    ]
+#: ``sub.add_parser("name", ...)`` in a command module's source: the names of
+#: the subcommands it registers, read without importing it.
+_ADD_PARSER = re.compile(r"""\.add_parser\(\s*["']([A-Za-z0-9_-]+)["']""")
+
+
+def _command_module_names() -> list[str]:
+    return [m.name for m in pkgutil.iter_modules(__path__) if m.name.endswith("_cmd")]
+
+
+def _command_modules(names: Sequence[str] | None = None) -> list[ModuleType]:
+    names = _command_module_names() if names is None else names
+    mods = [importlib.import_module(f"{__name__}.{name}") for name in names]
     return sorted(mods, key=lambda m: (getattr(m, "ORDER", 100), m.__name__))
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """Return the top-level parser with every subcommand registered."""
+def command_index() -> dict[str, str]:
+    """Subcommand name → the module that registers it, from the sources.
+
+    Each ``*_cmd.py`` module's source is scanned for ``add_parser("name"``
+    (a regular expression, no import), so that ``piezoflag run`` imports the
+    ``run`` module only and never the heavy modules of the other commands
+    (SciPy's optimisers, xarray, matplotlib). A module whose source cannot be
+    read contributes nothing; its commands then go through the full parser.
+
+    Examples
+    --------
+    >>> index = command_index()
+    >>> index["run"], index["optimize-electrode"]
+    ('run_cmd', 'electrode_cmd')
+    """
+    index: dict[str, str] = {}
+    for name in _command_module_names():
+        try:
+            text = (Path(__path__[0]) / f"{name}.py").read_text(encoding="utf-8")
+        except OSError:
+            continue
+        for command in _ADD_PARSER.findall(text):
+            index.setdefault(command, name)
+    return index
+
+
+def _command_of(argv: Sequence[str]) -> str | None:
+    """The module of the subcommand ``argv`` names, or None (help, an error).
+
+    The top-level parser has no option that takes a value, so the subcommand
+    is ``argv[0]`` unless ``argv`` starts with an option (``--help``,
+    ``--version``), in which case the full parser answers.
+    """
+    if not argv or argv[0].startswith("-"):
+        return None
+    return command_index().get(argv[0])
+
+
+def build_parser(argv: Sequence[str] | None = None) -> argparse.ArgumentParser:
+    """Return the top-level parser.
+
+    With no ``argv`` every subcommand is registered (``--help`` lists them
+    all). With the ``argv`` that will be parsed, and a known subcommand first
+    in it, only the module of that subcommand is imported and registered:
+    the parse, and the help of that subcommand, are the same.
+
+    Examples
+    --------
+    >>> sorted(subcommands(build_parser(["convert", "--help"])))
+    ['convert']
+    """
     parser = _Parser(
         prog="piezoflag",
         description="Piezoelectric energy-harvesting flags: standard and SSHI "
@@ -156,8 +216,9 @@ def build_parser() -> argparse.ArgumentParser:
         "--version", action="version", version=f"piezoflag {__version__}"
     )
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
-    for module in _command_modules():
-        module.register(sub)
+    module = None if argv is None else _command_of(argv)
+    for mod in _command_modules(None if module is None else [module]):
+        mod.register(sub)
     for sp in (parser, *subcommands(parser).values()):
         sp.formatter_class = _hiding(sp.formatter_class)
     return parser
@@ -317,7 +378,8 @@ def _quiet_interrupts() -> Iterator[None]:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``piezoflag`` console script."""
-    parser = build_parser()
+    argv = sys.argv[1:] if argv is None else list(argv)
+    parser = build_parser(argv)
     args = parser.parse_args(argv)
     if not getattr(args, "func", None):
         parser.print_help()

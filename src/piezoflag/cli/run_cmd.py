@@ -16,9 +16,9 @@ from piezoflag.cli._common import (
     print_json,
     print_table,
     shown,
+    source_constant,
 )
 from piezoflag.cli.progress import LoopProgress, progress_for
-from piezoflag.integrate.bdf2 import DEFAULT_DT_FULL
 from piezoflag.integrate.limits import DEFAULT_MAX_STEPS
 from piezoflag.integrate.solution import Status
 from piezoflag.integrate.timestep import DT_NO_SWITCH, DT_SWITCHING, LOWERED_FRACTION
@@ -77,6 +77,11 @@ def _count(text: str) -> int:
         raise argparse.ArgumentTypeError(f"not a whole number: {text!r}")
     return int(value)
 
+
+#: The full model's BDF2 step, read from the source of
+#: :mod:`piezoflag.integrate.bdf2`: ``run`` of the cubic model (the default)
+#: never imports the BDF2 backend and its kernels.
+DEFAULT_DT_FULL: float = source_constant("piezoflag.integrate.bdf2", "DEFAULT_DT_FULL")
 
 #: What ``--dt`` defaults to: ``SolverOptions.dt = None``, the automatic rule of
 #: :func:`piezoflag.integrate.timestep.default_time_step` (and of the full

@@ -37,8 +37,10 @@ FloatArray = NDArray[np.float64]
 def clamped_free_roots(n_modes: int) -> FloatArray:
     """Roots λ_1 … λ_N of 1 + cos λ cosh λ = 0.
 
-    Solved as cos λ + 1/cosh λ = 0 (no overflow), bracketed in
-    [(n − ½)π ± 1] ([1, 2.5] for n = 1), docs/model.md §4.1.
+    Solved as f(λ) = cos λ + 1/cosh λ = 0 (no overflow), bracketed in
+    [(n − ½)π ± 1] ([1, 2.5] for n = 1), docs/model.md §4.1, by Newton's
+    method from (n − ½)π (the bracket's midpoint for n = 1), kept inside
+    the bracket (:func:`_bracketed_newton`).
 
     Parameters
     ----------
@@ -48,27 +50,77 @@ def clamped_free_roots(n_modes: int) -> FloatArray:
     Returns
     -------
     ndarray, shape (n_modes,)
-        The roots, increasing.
+        The roots, increasing, each the double nearest the exact root.
+
+    Notes
+    -----
+    Newton ends on the correctly rounded root (checked against
+    extended-precision roots for N ≤ 40), where SciPy's ``brentq`` (used
+    before, with ``xtol = rtol = 1e-15``) stopped up to one unit in the last
+    place away for 9 of the first 40 roots (λ_11, λ_16, λ_18, λ_20, …); the
+    first ten roots are the same bits. It also keeps ``scipy.optimize`` off
+    the path of every run (0.2 s of CPU time and 21 MB of peak memory of a
+    warm ``piezoflag run``, benchmarks/startup.py).
 
     Examples
     --------
     >>> np.round(clamped_free_roots(3), 9)
     array([1.87510407, 4.69409113, 7.85475744])
     """
-    from scipy.optimize import brentq  # lazy: keep import light
+    if isinstance(n_modes, bool) or not isinstance(n_modes, int | np.integer):
+        raise TypeError(f"n_modes must be an int (got n_modes={n_modes!r}).")
+    if n_modes < 0:
+        raise ValueError(f"n_modes must be >= 0 (got n_modes={n_modes}).")
+    return np.array(_roots(int(n_modes)), dtype=float).reshape(-1)
 
-    def f(lam: float) -> float:
-        return math.cos(lam) + 1.0 / math.cosh(lam)
 
-    roots = np.empty(n_modes)
+@lru_cache(maxsize=64)  # a basis build asks for the same roots once per node
+def _roots(n_modes: int) -> tuple[float, ...]:
+    roots = []
     for n in range(1, n_modes + 1):
         if n == 1:
             a, b = 1.0, 2.5
+            guess = 0.5 * (a + b)
         else:
-            c = (n - 0.5) * math.pi
-            a, b = c - 1.0, c + 1.0
-        roots[n - 1] = brentq(f, a, b, xtol=1e-15, rtol=1e-15, maxiter=200)
-    return roots
+            guess = (n - 0.5) * math.pi
+            a, b = guess - 1.0, guess + 1.0
+        roots.append(_bracketed_newton(guess, a, b))
+    return tuple(roots)
+
+
+def _f_root(lam: float) -> float:
+    # docs/model.md §4.1: 1 + cos λ cosh λ = 0 divided by cosh λ
+    return math.cos(lam) + 1.0 / math.cosh(lam)
+
+
+def _bracketed_newton(x: float, a: float, b: float) -> float:
+    """The root of :func:`_f_root` in [a, b] (a sign change) from ``x``.
+
+    Newton steps that would leave the bracket bisect it instead; each new
+    point narrows it. Ends when a step no longer moves x (or x swaps with
+    its neighbour: then the one with the smaller |f|).
+    """
+    fa = _f_root(a)
+    prev = math.nan
+    for _ in range(100):
+        fx = _f_root(x)
+        if fx == 0.0:
+            return x
+        if (fx < 0.0) == (fa < 0.0):
+            a, fa = x, fx
+        else:
+            b = x
+        # f' = −sin λ − tanh λ / cosh λ
+        step = fx / (-math.sin(x) - math.tanh(x) / math.cosh(x))
+        nxt = x - step
+        if not min(a, b) <= nxt <= max(a, b):
+            nxt = 0.5 * (a + b)
+        if nxt == x:
+            return x
+        if nxt == prev:  # a two-cycle between neighbouring doubles
+            return x if abs(fx) <= abs(_f_root(nxt)) else nxt
+        prev, x = x, nxt
+    return x
 
 
 def _one_minus_sigma(lam: float) -> float:
