@@ -26,8 +26,10 @@ test: $(STAMP)  ## lint, types, the whole test suite (slow tests included) and t
 	$(BIN)/mypy
 	$(BIN)/pytest -q -n $(TEST_WORKERS) --dist loadfile tests --doctest-modules src/piezoflag
 
-bench: $(STAMP)  ## benchmarks, on demand (never part of `make test`)
-	$(BIN)/python benchmarks/run_all.py
+BENCH_ARGS ?=
+
+bench: $(STAMP)  ## benchmarks, on demand (never part of `make test`): PASS/FAIL per target of #13; BENCH_ARGS=--quick for the ~4 min subset
+	$(BIN)/python benchmarks/run_all.py $(BENCH_ARGS)
 
 DOCS_STAMP := $(VENV)/.installed-docs
 SPHINXOPTS ?= -W --keep-going

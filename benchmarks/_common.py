@@ -44,6 +44,11 @@ KINDS = ("standard", "sshi")
 FLAG = PAPER_FLAG  # N = 10, n_quad = None → 120
 #: Matched-accuracy criterion of the issue: η within 1e-4 relative.
 ETA_TOL = 1e-4
+#: The per-point benchmarks of issue #13 (indices into BETAS): the SciPy rtol
+#: scan runs on the first point of each circuit (β = 0.849 standard, near its
+#: optimum 0.9; β = 3.53 SSHI, near its optimum 4), the full run adds the second.
+POINT_INDICES = {"standard": (9, 15), "sshi": (15, 9)}
+POINT_INDEX = {k: v[0] for k, v in POINT_INDICES.items()}
 
 REFERENCE_OPTIONS = SolverOptions(
     dt=0.005, saturation_tol=3e-7, stationary_window=0, t_max=3000.0
