@@ -317,6 +317,8 @@ def _solver_dict(sol: Solution) -> dict[str, Any]:
         "dt": opts.dt,
         "backend": opts.backend,
         "saturation_tol": opts.saturation_tol,
+        "start": opts.start,
+        "extrapolate": opts.extrapolate,
         "dt_limit": None if lim is None else lim.limit,
         "fastest_time_scale": None if lim is None else lim.scale,
         "samples_dropped": sol.samples_dropped,

@@ -111,6 +111,7 @@ def simulate_rk4(
         blowup=float(cycle.blowup_amplitude),
         stat_tol=float(cycle.stationary_tol),
         stat_window=int(cycle.stationary_window),
+        accel=1.0 if cycle.extrapolate else 0.0,
     )
     x = np.asarray(x0, dtype=np.float64)
     model = system.kernel_model()

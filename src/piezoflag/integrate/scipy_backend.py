@@ -66,6 +66,11 @@ from piezoflag.circuits.hybrid import (
     Transition,
 )
 from piezoflag.integrate import limits
+from piezoflag.integrate._compiled.accel import (
+    MAX_JUMPS,
+    NSEC,
+    extrapolation_weights,
+)
 from piezoflag.integrate._compiled.cycles import MAX_PERIOD
 from piezoflag.integrate.solution import EVENT_CLOSE_END, EVENT_JUMP, Solution, Status
 from piezoflag.integrate.timestep import default_time_step
@@ -377,6 +382,9 @@ class _Cycles:
         self.conv_m = [0] * (MAX_PERIOD + 1)
         self.period_m, self.stationary, self.a_first = 0, False, -1.0
         self.dropped = 0
+        # row of the last jump of the state (_Sections; −1: none): only cycles
+        # wholly after it are compared, as in the kernel (_compiled.cycles)
+        self.jump_row = -1
 
     def note_y(self, val: float) -> None:
         self.ymax, self.ymin = max(self.ymax, val), min(self.ymin, val)
@@ -400,6 +408,7 @@ class _Cycles:
             drop = len(self.rows) - limits.CYCLE_ROWS // 2
             del self.rows[:drop]
             self.dropped += drop
+            self.jump_row = max(self.jump_row - drop, -1) if self.jump_row >= 0 else -1
         self.ymax, self.ymin = -1e300, 1e300
         nc = len(self.rows) - 1
         if nc < 2:
@@ -408,6 +417,9 @@ class _Cycles:
         a0 = float(self.rows[nc - 1][1] - self.rows[nc - 1][2])
         # cycle k repeats cycle k − m, m = 1 … MAX_PERIOD (period-m cycles)
         for m in range(1, min(MAX_PERIOD, nc - 1) + 1):
+            if nc - m < self.jump_row + 1:
+                self.conv_m[m] = 0
+                continue
             am, pm = self._stats(nc - m)
             ok = _close(a1, am, p1, pm, opts.saturation_tol)
             self.conv_m[m] = self.conv_m[m] + 1 if ok else 0
@@ -419,12 +431,48 @@ class _Cycles:
         elif a1 < 1e-4 * self.a_first and a1 < a0:
             decayed = True
         win = opts.stationary_window
-        if self.period_m == 0 and win > 0 and nc >= 2 * win + 1:
+        if self.period_m == 0 and win > 0 and nc - 2 * win >= max(self.jump_row + 1, 1):
             s1 = np.array([self._stats(nc - i) for i in range(win)]).sum(axis=0)
             s0 = np.array([self._stats(nc - win - i) for i in range(win)]).sum(axis=0)
             if _close(s1[0], s0[0], s1[1], s0[1], opts.stationary_tol):
                 self.stationary = True
         return decayed
+
+
+class _Sections:
+    """The extrapolation of the approach to the cycle (``extrapolate=True``):
+    the kernel's rule (:mod:`piezoflag.integrate._compiled.accel`, the same
+    weights function) on the exact event states of the up-crossings."""
+
+    def __init__(self, base: int, sat_tol: float):
+        self.sec = np.zeros((NSEC + 1, max(base, 1)))
+        self.base, self.sat_tol = base, sat_tol
+        self.k, self.jumps = 0, 0
+
+    def jump(self, t: float, x: FloatArray) -> bool:
+        """Record the section x[:base] at t; jump x in place; True if it did."""
+        k, sec, nd = self.k, self.sec, self.base
+        r = k % NSEC
+        sec[r, :nd] = x[:nd]
+        sec[NSEC, r] = t
+        self.k = k + 1
+        if k < 1:
+            return False
+        d = sec[r, :nd] - sec[(k - 1) % NSEC, :nd]
+        if d @ d <= self.sat_tol**2 * (sec[r, :nd] @ sec[r, :nd]):
+            return False
+        if k < 2 or self.jumps >= MAX_JUMPS:
+            return False
+        c1, c2 = extrapolation_weights(sec, k)
+        if c1 == 0.0 and c2 == 0.0:
+            return False
+        s_prev, s_prev2 = sec[(k - 1) % NSEC, :nd], sec[(k - 2) % NSEC, :nd]
+        x[:nd] = (sec[r, :nd] - c1 * s_prev - c2 * s_prev2) / (1.0 - c1 - c2)
+        self.jumps += 1
+        # s∞ is itself a section: the first of the next series
+        sec[0, :nd], sec[NSEC, 0] = x[:nd], t
+        self.k = 1
+        return True
 
 
 class _Run:
@@ -436,6 +484,11 @@ class _Run:
         self.masks: Masks = {}
         self.auto = _Automata(system, lambda y: self.rhs(0.0, y), self.masks)
         self.cycles = _Cycles(opts, system)
+        self.sections = (
+            _Sections(system.layout.base, opts.saturation_tol)
+            if opts.extrapolate
+            else None
+        )
         assert opts.dt is not None  # resolved by simulate_scipy
         self.dt = float(opts.dt)
         self.stride_dt = self.dt * opts.record_stride
@@ -588,6 +641,9 @@ class _Run:
             if what == "cycle":
                 decayed = cyc.record(t, x, auto.n_switch)
                 self.masks[fired] = (t + _MASK_TIME, 1.0)
+                sec = self.sections
+                if sec is not None and auto.idle() and sec.jump(t, x):
+                    cyc.jump_row = len(cyc.rows) - 1
             elif what == "ret":
                 auto.on_return(p, k, t, x)
             elif what == "cross":

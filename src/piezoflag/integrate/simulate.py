@@ -25,6 +25,7 @@ from piezoflag.errors import IntegrationError
 from piezoflag.integrate.limits import check_steps, resolve_max_steps
 from piezoflag.integrate.registry import BACKENDS
 from piezoflag.integrate.solution import Solution, Status, StepLimit
+from piezoflag.integrate.start import mode_start
 from piezoflag.integrate.timestep import (
     LOWERED_FRACTION,
     default_time_step,
@@ -52,6 +53,11 @@ def _raise_or_return(sol: Solution, raise_on_failure: bool) -> Solution:
 def _checked_x0(system: Any, opts: SolverOptions, x0: Any) -> FloatArray:
     """``x0`` validated (shape, finite) and restarted, or the system's start."""
     if x0 is None:
+        if opts.start == "mode" and isinstance(system, FlagSystem):
+            # docs/speed.md §1: on the unstable mode (None: linearly stable)
+            x_mode = mode_start(system)
+            if x_mode is not None:
+                return x_mode
         return np.asarray(system.initial_state(opts.perturbation))
     x = np.array(x0, dtype=float)
     if x.shape != (system.n_state,):

@@ -136,10 +136,13 @@ def _cumulative_slope_products(
     """Φ_kl(s_m) = ∫_0^{s_m} φ_k'φ_l' ds with an n_sub-point Gauss rule per node."""
     xg, wg = np.polynomial.legendre.leggauss(n_sub)
     out = np.empty((n_modes, n_modes, s_nodes.size))
+    # every node's sub-rule in one basis evaluation (one root solve, not one
+    # per node: 0.043 -> 0.012 CPU s per system at N = 10, docs/speed.md §3)
+    x_all = (0.5 * s_nodes[:, None] * (xg + 1.0)).ravel()
+    d_all = basis_shapes(x_all, n_modes, kind, 1)[1]
     for m, sm in enumerate(s_nodes):
-        x = 0.5 * sm * (xg + 1.0)
         wt = 0.5 * sm * wg
-        d = basis_shapes(x, n_modes, kind, 1)[1]
+        d = d_all[:, m * n_sub : (m + 1) * n_sub]
         out[:, :, m] = (d * wt) @ d.T
     return out
 

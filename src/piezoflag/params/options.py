@@ -5,6 +5,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Literal
 
+import numpy as np
+
 from piezoflag.errors import check_range
 from piezoflag.params.validate import check_choice, check_int
 
@@ -59,6 +61,17 @@ class SolverOptions:
         NumPy right-hand side with ``solve_ivp``; cross-check and baseline).
     rtol
         Relative tolerance of the ``"scipy"`` backend (DOP853).
+    start
+        The start of a run without ``x0``: ``"perturbation"`` (default, the
+        seed paper's q₁(0) = ``perturbation``) or ``"mode"`` (the unstable
+        linear mode at a finite amplitude, :mod:`piezoflag.integrate.start`;
+        a linearly stable flag keeps the perturbation). docs/speed.md §1.
+    extrapolate
+        Jump the state along the measured approach to the cycle (envelope and
+        Aitken extrapolation of the up-crossing sections,
+        :mod:`piezoflag.integrate._compiled.accel`, docs/speed.md §2). The
+        stop rule is unchanged and compares only cycles after the last jump.
+        Default False (the runs of earlier versions, bit for bit).
 
     Examples
     --------
@@ -79,6 +92,8 @@ class SolverOptions:
     blowup_amplitude: float = 5.0
     backend: Literal["numba", "scipy"] = "numba"
     rtol: float = 1e-9
+    start: Literal["perturbation", "mode"] = "perturbation"
+    extrapolate: bool = False
 
     def __post_init__(self) -> None:
         norm: dict[str, object] = {}
@@ -120,6 +135,13 @@ class SolverOptions:
         )
         norm["backend"] = check_choice("backend", self.backend, ("numba", "scipy"))
         norm["rtol"] = check_range("rtol", self.rtol, low=1e-14, high=1e-2)
+        norm["start"] = check_choice("start", self.start, ("perturbation", "mode"))
+        if not isinstance(self.extrapolate, bool | np.bool_):
+            raise TypeError(
+                f"extrapolate must be True or False (got extrapolate="
+                f"{self.extrapolate!r})."
+            )
+        norm["extrapolate"] = bool(self.extrapolate)
         # plain Python numbers only (np.int64 in, int out): JSON-safe to_dict()
         for name, value in norm.items():
             object.__setattr__(self, name, value)
@@ -199,6 +221,8 @@ class CycleOptions:
         "average_cycles",
         "perturbation",
         "blowup_amplitude",
+        "start",
+        "extrapolate",
     )
 
     t_max: float = 1500.0
@@ -210,6 +234,8 @@ class CycleOptions:
     average_cycles: int = 4
     perturbation: float = 1e-3
     blowup_amplitude: float = 5.0
+    start: Literal["perturbation", "mode"] = "perturbation"
+    extrapolate: bool = False
 
     def __post_init__(self) -> None:
         full = SolverOptions(**{f: getattr(self, f) for f in self.FIELDS})

@@ -25,6 +25,7 @@ __all__ = [
     "CS_AFIRST",
     "CS_DECAYED",
     "CS_DROPPED",
+    "CS_JUMP_ROW",
     "CS_PERIOD",
     "CS_STATIONARY",
     "CYC_T",
@@ -44,16 +45,19 @@ CYC_T, CYC_YMAX, CYC_YMIN = 0, 1, 2
 
 # Cycle-detection state: first amplitude, period found, stationary, decayed,
 # running max and min of y(1) over the current cycle, then the per-m counters,
-# then the number of rows dropped from a full cycle table.
+# then the number of rows dropped from a full cycle table, then the row of the
+# last jump of the state (:mod:`.accel`; −1: none).
 CS_AFIRST, CS_PERIOD, CS_STATIONARY, CS_DECAYED, CS_YMAX, CS_YMIN = range(6)
 CS_CONV = 6
 CS_DROPPED = CS_CONV + MAX_PERIOD + 1
+CS_JUMP_ROW = CS_DROPPED + 1
 
 
 def new_cycle_state() -> np.ndarray:
     """The initial cycle-detection state."""
-    cs = np.zeros(CS_DROPPED + 1)
+    cs = np.zeros(CS_JUMP_ROW + 1)
     cs[CS_AFIRST] = -1.0
+    cs[CS_JUMP_ROW] = -1.0
     cs[CS_YMAX] = -1e300
     cs[CS_YMIN] = 1e300
     return cs
@@ -112,9 +116,14 @@ def _tests(
     """Saturation, decay and stationarity after cycle ``n_cyc`` was recorded."""
     A1 = cyc[n_cyc, 1] - cyc[n_cyc, 2]
     A0 = cyc[n_cyc - 1, 1] - cyc[n_cyc - 1, 2]
+    # cycles compared must lie wholly after the last jump of the state (the
+    # cycle ending at row r spans rows r − 1 … r)
+    first = cs[CS_JUMP_ROW] + 1.0
     for m in range(1, MAX_PERIOD + 1):
         if n_cyc >= m + 1:
-            if _cycles_match(cyc, n_cyc, m, npair, opts.sat_tol):
+            if n_cyc - m < first:
+                cs[CS_CONV + m] = 0.0
+            elif _cycles_match(cyc, n_cyc, m, npair, opts.sat_tol):
                 cs[CS_CONV + m] += 1.0
             else:
                 cs[CS_CONV + m] = 0.0
@@ -126,7 +135,7 @@ def _tests(
         cs[CS_DECAYED] = 1.0
     # statistically stationary (quasi-periodic or chaotic)
     win = opts.stat_window
-    if cs[CS_PERIOD] == 0.0 and win > 0 and n_cyc >= 2 * win + 1:
+    if cs[CS_PERIOD] == 0.0 and win > 0 and n_cyc - 2 * win >= max(first, 1.0):
         if _windows_match(cyc, n_cyc, win, npair, opts.stat_tol):
             cs[CS_STATIONARY] = 1.0
 
@@ -142,6 +151,8 @@ def _compact(cyc: Any, n_cyc: int, cs: Any) -> int:  # pragma: no cover - compil
         for c in range(cyc.shape[1]):
             cyc[i, c] = cyc[shift + i, c]
     cs[CS_DROPPED] += shift
+    if cs[CS_JUMP_ROW] >= 0.0:
+        cs[CS_JUMP_ROW] = max(cs[CS_JUMP_ROW] - shift, -1.0)
     return keep
 
 

@@ -14,6 +14,7 @@ import numpy as np
 from piezoflag._jit import jit, jit_nogil
 from piezoflag.circuits.hybrid import C_MAXSTEP
 from piezoflag.circuits.switching import SW_SCHED
+from piezoflag.integrate._compiled.accel import ACC_LEN, NSEC, section_jump
 from piezoflag.integrate._compiled.cycles import (
     CS_DECAYED,
     CS_PERIOD,
@@ -35,6 +36,7 @@ from piezoflag.integrate.solution import (
     STATUS_STATIONARY,
     STATUS_TMAX,
 )
+from piezoflag.model.layout import L_BASE
 from piezoflag.model.rhs import deriv
 
 __all__ = [
@@ -47,10 +49,11 @@ __all__ = [
     "substep",
 ]
 
-#: Stepping and stop options of the loop (from StepOptions and CycleOptions).
+#: Stepping and stop options of the loop (from StepOptions and CycleOptions);
+#: ``accel`` > 0 turns on the extrapolation of :mod:`.accel`.
 LoopOptions = namedtuple(
     "LoopOptions",
-    "dt t_max t_min stride sat_tol sat_cycles blowup stat_tol stat_window",
+    "dt t_max t_min stride sat_tol sat_cycles blowup stat_tol stat_window accel",
 )
 
 #: Output buffers, each bounded whatever t_max/dt: the rings of samples
@@ -173,6 +176,9 @@ def integrate(
     aux = np.zeros(6 * p1)
     auxn = np.zeros(6 * p1)
     sp = StepEnds(x, xn, k1, k1n, aux, auxn)
+    acc = np.zeros(ACC_LEN)
+    sec = np.zeros((NSEC + 1, max(model.layout[L_BASE], 1)))
+    is_accel = opts.accel > 0.0
     dt = opts.dt
     t = t0
     if not deriv(x, st.mode, k1, aux, model, work):
@@ -212,7 +218,17 @@ def integrate(
             if not deriv(xn, st.mode, k1n, auxn, model, work):
                 status = STATUS_SINGULAR
                 break
+        n_prev = n_cyc
         n_cyc = cycle_step(t, h, sp, nsw, model, out.cyc, n_cyc, st.cs, opts)
+        if is_accel and n_cyc != n_prev and _idle(st.mode, st.sw):
+            h_cut = section_jump(
+                t, h, sp, out.cyc, n_cyc, st.cs, acc, sec, opts, model.tip
+            )
+            if h_cut >= 0.0:
+                h = h_cut
+                if not deriv(xn, st.mode, k1n, auxn, model, work):
+                    status = STATUS_SINGULAR
+                    break
         # accept the step
         for i in range(n):
             x[i] = xn[i]
