@@ -1,41 +1,57 @@
 """Branch switching at a period doubling (docs/orbits.md §3.6).
 
 At a period-doubling point λ_PD of a branch of period-T orbits (a real Floquet
-multiplier crosses −1, label ``period_doubling`` of
+multiplier μ crosses −1, label ``period_doubling`` of
 :func:`~piezoflag.analysis.continuation.continue_orbits`), a branch of
 period-2T orbits bifurcates. Both are fixed points of the *second iterate* of
-the period map, G₂(x₀, T₂, λ) = (P_{T₂}(x₀) − x₀, y₀(1)) = 0 with T₂ ≈ 2T: on
-G₂ the period doubling is a branch point, where the Jacobian ∂G₂/∂z,
-z = (x₀, T₂, λ̃), has a two-dimensional null space, spanned by the tangent τ₁
-of the period-T branch and the direction of the period-2T branch, whose
-x₀-part is the eigenvector v of the multiplier −1 (Φ v = −v, so Φ² v = v).
+the period map, G₂(x₀, T₂) = (P_{T₂}(x₀) − x₀, y₀(1)) = 0 with T₂ ≈ 2T. At
+a smooth (flip) doubling the normal form x ↦ −(1 + σ)x + c x³ (Kuznetsov,
+*Elements of Applied Bifurcation Theory*, 3rd ed., §4.4 and §7.3) puts the
+period-2T orbit at x₀ ± a v, a ∝ |λ − λ_PD|^{1/2}, on one side of λ_PD, with
+v the eigenvector of μ (Φ v = μ v).
 
 :func:`switch_period_doubling`
 
 1. refines λ_PD between the two branch points that bracket it (regula falsi
-   on the test function max(−μ) − 1, to |μ + 1| < 2e-3) and re-solves the
-   period-T orbit there;
-2. takes the null space of ∂G₂/∂z there (the two smallest right singular
-   vectors) and, in it, the unit direction t orthogonal to τ₁ (the null vector
-   of the period-T system, doubled in T): the period-2T branch's tangent;
-3. solves G₂(z) = 0 on the hyperplane tᵀ(z − z_PD) = ε (the pseudo-arclength
-   corrector of :mod:`~piezoflag.analysis.continuation`), whose only nearby
-   solution is a period-2T orbit: the period-T orbit crosses the hyperplane
-   only at a distance O(ε/|τ₁ᵀt|) ≫ ε (τ₁ᵀt = 0);
-4. continues that orbit in λ with :func:`continue_orbits` (multiplicity 2:
-   the metrics average over both base cycles), as a :class:`Branch` with
-   ``label`` ``period_doubling_<k>`` and ``parent`` the primary's label.
+   on the test function max(−μ) − 1, to |μ + 1| < 2e-3);
+2. steps to λ₁ = λ_PD + δ on the side of ``stop``, δ chosen so that the
+   test function is about ``overshoot`` there (from its value at the
+   bracketing point on that side), and solves the period-T orbit x₁ at λ₁
+   with its eigenvector v (μ ≈ −1.3 for the default overshoot 0.3);
+3. shoots for the period-2T orbit at *fixed* λ₁ (:func:`periodic_orbit`,
+   multiplicity 2, period 2T) from x₁ + ε v, ε scanned over ``epsilons``
+   (both signs, smallest first). At λ₁ ≠ λ_PD the period-T orbit is an
+   isolated solution of G₂ (Φ² − I is regular: μ² ≠ 1), so a guess nearer
+   the period-2T orbit than x₁ converges to it. An orbit is accepted only as
+   a genuine period-2T orbit: its state after one half period,
+   P_{T₂/2}(x₀), differs from x₀ by more than ``min_split`` (else Newton fell
+   back onto the period-T orbit counted twice); if no ε succeeds, λ₁ moves
+   to λ_PD + δ/3 and the scan is repeated;
+4. follows the new orbit back towards λ_PD at λ_PD + δ (0.6, 0.35, 0.15)
+   (natural steps) and fits split² = c (λ − λ_fit): the normal form's
+   square-root law, whose root λ_fit is where the period-2T branch meets the
+   period-T one (≈ λ_PD for a smooth doubling);
+5. continues it from λ₁ towards ``stop`` with :func:`continue_orbits`
+   (multiplicity 2: the metrics average over both base cycles), stopping at
+   the first point whose split falls below ``min_split``.
 
-The switch is accepted only when the orbit found is a genuine period-2T
-orbit: its state after one half period, P_{T₂/2}(x₀), differs from x₀ by
-more than ``min_split`` (else Newton has slid back onto the period-T orbit).
+The result is a :class:`Branch` with ``label`` ``period_doubling_<k>`` and
+``parent`` the primary's label, its points ordered from λ_PD outwards.
+
+An earlier version solved G₂ with λ free on the hyperplane tᵀ(z − z_PD) = ε
+through the branch point (t ⊥ the period-T tangent in the null space of
+∂G₂/∂z). At the SSHI doubling of docs/orbits.md §5.1 it always fell back
+onto the period-T orbit: there μ moves from −0.52 to −1.52 over ΔU* = 0.03,
+so the period-T branch is strongly curved in (x₀, λ) and the null space,
+computed at a μ only within 2e-3 of −1, is ill-conditioned; shooting at fixed
+λ needs neither.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 
 import numpy as np
 from numpy.typing import NDArray
@@ -45,25 +61,27 @@ from piezoflag.analysis.continuation import (
     Branch,
     BranchPoint,
     ContinuationOptions,
-    _corrector,
-    _point,
-    _Problem,
     continue_orbits,
     set_parameter,
 )
 from piezoflag.analysis.orbits import (
     OrbitOptions,
     PeriodicOrbit,
-    orbit_time_step,
     periodic_orbit,
 )
 from piezoflag.integrate.variational import period_map
 from piezoflag.model.stability import leading_mode
 from piezoflag.params.options import SolverOptions
 
-__all__ = ["SwitchResult", "period_doubling_direction", "switch_period_doubling"]
+__all__ = ["SwitchResult", "half_period_split", "switch_period_doubling"]
 
 FloatArray = NDArray[np.float64]
+
+#: The ε of step 3 (docs/orbits.md §3.6), tried smallest first, each with
+#: both signs: the distance of the guess from x₁ along the unit vector v.
+DEFAULT_EPSILONS: tuple[float, ...] = (3e-3, 1e-2, 3e-2, 1e-1)
+#: Fractions of δ at which the new branch is followed back towards λ_PD.
+_APPROACH = (0.6, 0.35, 0.15)
 
 
 @dataclasses.dataclass(frozen=True, kw_only=True, eq=False)
@@ -74,9 +92,8 @@ class SwitchResult:
     ----------
     status : str
         ``"switched"`` (a period-2T branch was found and continued),
-        ``"not_switched"`` (Newton failed on the hyperplane or slid back onto
-        the period-T orbit) or ``"no_pd_orbit"`` (the period-T orbit at λ_PD
-        was not found).
+        ``"not_switched"`` (no period-2T orbit off the period-T one) or
+        ``"no_pd_orbit"`` (the period-T orbit at λ_PD or λ₁ was not found).
     message : str
         What happened, and what to try next when it failed.
     value_pd : float
@@ -87,7 +104,17 @@ class SwitchResult:
         max |P_{T₂/2}(x₀) − x₀| of the first period-2T orbit (0 on failure):
         how far the two base cycles of the doubled orbit are apart.
     branch : Branch or None
-        The continued period-2T branch.
+        The period-2T branch, from λ_PD outwards.
+    value_start : float
+        λ₁, where the first period-2T orbit was found (NaN on failure).
+    epsilon : float
+        The ε that found it (signed; NaN on failure).
+    splits : tuple of float
+        The split of each point of ``branch``.
+    value_pd_fit : float
+        λ_fit, the root of split² = c (λ − λ_fit) fitted on the points
+        between λ_PD and λ₁ (NaN with fewer than two): where the period-2T
+        branch meets the period-T one.
     """
 
     status: str
@@ -96,53 +123,58 @@ class SwitchResult:
     multiplier: complex
     split: float
     branch: Branch | None
+    value_start: float = math.nan
+    epsilon: float = math.nan
+    splits: tuple[float, ...] = ()
+    value_pd_fit: float = math.nan
 
 
-def period_doubling_direction(
-    prob: _Problem, orbit1: PeriodicOrbit, lam_s: float
-) -> tuple[PeriodicOrbit, FloatArray, FloatArray, int]:
-    """The doubled base orbit, z_PD, the switching direction t and n_steps.
+def half_period_split(orbit: PeriodicOrbit) -> float:
+    """max |P_{T/2}(x₀) − x₀| over the orbit's unknowns, for a period-2 orbit.
 
-    ``orbit1`` is the period-T orbit at λ̃ = ``lam_s`` of ``prob``; t is the
-    unit vector of the null space of ∂G₂/∂z orthogonal to the period-T
-    tangent (module docstring, step 2).
+    Zero (to the map's accuracy) for a period-T orbit counted twice; the
+    distance between the two base cycles of a genuine period-2T orbit.
+
+    Parameters
+    ----------
+    orbit
+        A converged orbit of multiplicity 2 (its half period is one base
+        cycle).
+
+    Returns
+    -------
+    float
+
+    Examples
+    --------
+    >>> from piezoflag import FlagParams
+    >>> from piezoflag.model.system import FlagSystem
+    >>> from piezoflag.integrate.variational import Discrete
+    >>> s = FlagSystem(FlagParams(u_star=14.5, m_star=0.67, h_star=0.3, n_modes=4))
+    >>> half_period_split(PeriodicOrbit.from_state(s, s.initial_state(),
+    ...     5.6, 1, Discrete.fresh(0)))
+    Traceback (most recent call last):
+    ...
+    ValueError: half_period_split needs an orbit of multiplicity 2 (got 1).
     """
-    act = orbit1.active
-    na = act.size
-    base2 = dataclasses.replace(
-        orbit1, period=2.0 * orbit1.period, multiplicity=2 * orbit1.multiplicity
+    if orbit.multiplicity != 2:
+        raise ValueError(
+            "half_period_split needs an orbit of multiplicity 2 "
+            f"(got {orbit.multiplicity})."
+        )
+    half = orbit.period / 2.0
+    n = max(round(half / orbit.dt), 1)
+    pm = period_map(
+        orbit.system,
+        orbit.x0,
+        half,
+        half / n,
+        orbit.discrete,
+        tangent=False,
+        kinks=orbit.locate_kinks,
     )
-    z1 = np.concatenate([orbit1.x0[act], [orbit1.period, lam_s]])
-    dt = orbit_time_step(prob.system(lam_s), prob.opts)
-    n1 = max(math.ceil(orbit1.period / dt - 1e-9), 1)
-    _g1, J1, _ = prob.jacobian(z1, orbit1, n1)
-    # τ₁: the null vector of the period-T system (rank na + 1, na + 2 columns)
-    tau1 = np.linalg.svd(J1)[2][-1]
-    # on the doubled system the same orbit has period 2T: its T-component doubles
-    tau1 = tau1 * np.array([1.0] * na + [2.0, 1.0])
-    tau1 /= np.linalg.norm(tau1)
-    z2 = z1.copy()
-    z2[na] = base2.period
-    n2 = 2 * n1
-    _g2, J2, _ = prob.jacobian(z2, base2, n2)
-    null = np.linalg.svd(J2)[2][-2:]  # the two smallest singular directions
-    # in span(null), the direction orthogonal to τ₁
-    c = null @ tau1
-    t = c[1] * null[0] - c[0] * null[1]
-    nt = float(np.linalg.norm(t))
-    if nt < 1e-12:  # τ₁ not in the span: take the one least aligned with it
-        t = null[int(np.argmin(np.abs(c)))]
-        nt = float(np.linalg.norm(t))
-    return base2, z2, t / nt, n2
-
-
-def _split(orb: PeriodicOrbit) -> float:
-    """max |P_{T₂/2}(x₀) − x₀| over the active unknowns (0 for a period-T orbit
-    counted twice)."""
-    half = orb.period / 2.0
-    n = max(math.ceil(half / orb.dt - 1e-9), 1)
-    pm = period_map(orb.system, orb.x0, half, half / n, orb.discrete, tangent=False)
-    return float(np.max(np.abs(pm.x_end[orb.active] - orb.x0[orb.active])))
+    act = orbit.active
+    return float(np.max(np.abs(pm.x_end[act] - orbit.x0[act])))
 
 
 def switch_period_doubling(
@@ -150,7 +182,8 @@ def switch_period_doubling(
     bifurcation: Bifurcation,
     stop: float,
     *,
-    epsilon: float = 0.02,
+    epsilons: Sequence[float] = DEFAULT_EPSILONS,
+    overshoot: float = 0.3,
     min_split: float = 1e-4,
     options: SolverOptions | None = None,
     continuation: ContinuationOptions | None = None,
@@ -167,12 +200,16 @@ def switch_period_doubling(
     bifurcation
         One of its ``period_doubling`` labels.
     stop
-        The λ where the continued period-2T branch ends (it starts at λ_PD
-        and runs towards ``stop``; give the side where the period-T orbit is
-        unstable for a supercritical doubling).
-    epsilon
-        Distance from the period-T orbit along the switching direction t, in
-        the units of z = (x₀, T₂, λ̃) (docs/orbits.md §3.6), > 0.
+        The λ where the continued period-2T branch ends. The period-2T orbit
+        is sought on this side of λ_PD: for a supercritical doubling, the
+        side where the period-T orbit is unstable (μ < −1); for a
+        subcritical one, the other side.
+    epsilons
+        Distances of the guess x₁ ± ε v from the period-T orbit along the
+        unit eigenvector v of μ (docs/orbits.md §3.6), each > 0.
+    overshoot
+        How far past −1 the multiplier of the period-T orbit at λ₁ is
+        aimed: max(−μ) − 1 ≈ ``overshoot`` there, in (0, 2].
     min_split
         Smallest max |P_{T₂/2}(x₀) − x₀| accepted as a genuine period-2T orbit.
     options, continuation, orbit_options, callback
@@ -197,6 +234,99 @@ def switch_period_doubling(
     ...
     ValueError: bifurcation must be a 'period_doubling' label (got kind='fold').
     """
+    _check(branch, bifurcation, epsilons, overshoot, min_split)
+    opts = options if options is not None else SolverOptions()
+    oo = orbit_options if orbit_options is not None else OrbitOptions()
+    co = continuation if continuation is not None else ContinuationOptions()
+    a, b = branch.points[bifurcation.index - 1], branch.points[bifurcation.index]
+    v_pd, orb_pd = _locate(branch, a, b, bifurcation.value, opts, oo)
+    if not orb_pd.converged:
+        return _failure(
+            "no_pd_orbit",
+            f"no period-T orbit at {branch.param}={v_pd:g}: {orb_pd.message}",
+            v_pd,
+            complex(math.nan),
+        )
+    mu_pd = complex(orb_pd.floquet[int(np.argmin(np.abs(orb_pd.floquet + 1.0)))])
+    if stop == v_pd:
+        raise ValueError(f"stop must differ from the doubling at {v_pd:g}.")
+    side = 1.0 if stop > v_pd else -1.0
+    near = b if (b.value - v_pd) * side > 0 else a
+    delta = min(_offset(near, v_pd, overshoot), abs(stop - v_pd))
+    found = None
+    why = ""
+    for d in (delta, delta / 3.0):
+        v1 = v_pd + side * d
+        found, why = _first_period_two(
+            branch, v1, orb_pd, epsilons, min_split, (opts, oo)
+        )
+        if found is not None:
+            break
+    if found is None:
+        return _failure("not_switched", why, v_pd, mu_pd)
+    start, eps, split = found
+    approach = _approach(branch, start, v_pd, d, side, min_split, (opts, oo))
+    forward, rest = _forward(branch, start, stop, min_split, (opts, co, oo))
+    pts = [*approach, (start, split), *forward]
+    points = tuple(p for p, _ in pts)
+    splits = tuple(s for _, s in pts)
+    if callback is not None:
+        for p in points:
+            callback(p)
+    fit = _fit_root(points[: len(approach) + 1], splits[: len(approach) + 1])
+    shift = len(approach)
+    bifs = (
+        Bifurcation(
+            kind="period_doubling",
+            value=v_pd,
+            index=0,
+            detail=f"switched from {branch.label!r} (multiplier {mu_pd.real:.4f})",
+        ),
+        *(
+            dataclasses.replace(x, index=x.index + shift)
+            for x in rest.bifurcations
+            if x.index < len(forward)
+        ),
+    )
+    new = Branch(
+        param=branch.param,
+        method=co.method,
+        points=points,
+        bifurcations=bifs,
+        status=rest.status,
+        message=rest.message,
+        flag=branch.flag,
+        pairs=branch.pairs,
+        label=label,
+        parent=branch.label,
+    )
+    return SwitchResult(
+        status="switched",
+        message=(
+            f"period-2T branch from {branch.param}={v_pd:g} (multiplier "
+            f"{mu_pd.real:.4f}): first orbit at {start.value:g} (epsilon "
+            f"{eps:g}, split {split:.3g}), {len(points)} points; split^2 "
+            f"vanishes at {fit:.6g}"
+        ),
+        value_pd=v_pd,
+        multiplier=mu_pd,
+        split=split,
+        branch=new,
+        value_start=start.value,
+        epsilon=eps,
+        splits=splits,
+        value_pd_fit=fit,
+    )
+
+
+def _check(
+    branch: Branch,
+    bifurcation: Bifurcation,
+    epsilons: Sequence[float],
+    overshoot: float,
+    min_split: float,
+) -> None:
+    """The argument checks of :func:`switch_period_doubling`."""
     if bifurcation.kind != "period_doubling":
         raise ValueError(
             "bifurcation must be a 'period_doubling' label "
@@ -207,126 +337,173 @@ def switch_period_doubling(
             f"bifurcation index={bifurcation.index} is not between two points of "
             f"the branch ({len(branch.points)} points)."
         )
-    if not epsilon > 0.0:
-        raise ValueError(f"epsilon must be > 0 (got epsilon={epsilon!r}).")
-    opts = options if options is not None else SolverOptions()
-    oo = orbit_options if orbit_options is not None else OrbitOptions()
-    a, b = branch.points[bifurcation.index - 1], branch.points[bifurcation.index]
-    flag, pairs = branch.flag, branch.pairs
-    v_pd, orb1 = _locate(branch, a, b, bifurcation.value, opts, oo)
-    if not orb1.converged:
-        return SwitchResult(
-            status="no_pd_orbit",
-            message=f"no period-T orbit at {branch.param}={v_pd:g}: {orb1.message}",
-            value_pd=v_pd,
-            multiplier=complex(math.nan),
-            split=0.0,
-            branch=None,
-        )
-    mu = orb1.floquet
-    mu_pd = complex(mu[int(np.argmin(np.abs(mu + 1.0)))])
-    span = stop - v_pd
-    if span == 0.0:
-        raise ValueError(f"stop must differ from the doubling at {v_pd:g}.")
-    prob = _Problem(flag, pairs, branch.param, v_pd, span, opts)
-    try:
-        base2, z2, t, _n2 = period_doubling_direction(prob, orb1, 0.0)
-    except (np.linalg.LinAlgError, ValueError) as err:
-        return _not_switched(v_pd, mu_pd, f"no switching direction: {err}")
-    co = continuation if continuation is not None else ContinuationOptions()
-    found, split, zc = _search_period_two(
-        prob, base2, z2, t, (co, oo), epsilon, min_split
-    )
-    if found is None:
-        return _not_switched(
-            v_pd,
-            mu_pd,
-            "Newton on the doubled period map found no period-2T orbit off the "
-            f"period-T one (largest split {split:.2e} <= min_split {min_split:g}); "
-            "try a larger or smaller epsilon",
-        )
-    v_start = v_pd + float(zc[-1]) * span
-    f2, p2 = set_parameter(flag, pairs, branch.param, v_start)
-    growth = leading_mode(f2, p2).growth_rate
-    first = BranchPoint(value=v_start, orbit=found, dlambda_ds=1.0, growth_rate=growth)
-    if callback is not None:
-        callback(first)
-    if abs(stop - v_start) <= 1e-9 * max(1.0, abs(stop)):
-        rest_points: tuple[BranchPoint, ...] = ()
-        rest = None
-    else:
-        rest = continue_orbits(
-            f2, p2, branch.param, v_start, stop, guess=found, options=opts,
-            continuation=co, orbit_options=oo, callback=callback,
-        )  # fmt: skip
-        # continue_orbits' first point re-solves ``found``: drop the duplicate
-        rest_points = rest.points[1:]
-    pts = (first, *rest_points)
-    bifs = (
-        Bifurcation(
-            kind="period_doubling",
-            value=v_pd,
-            index=0,
-            detail=f"switched from {branch.label!r} (multiplier {mu_pd:.4f})",
-        ),
-        *(rest.bifurcations if rest is not None else ()),
-    )
-    new = Branch(
-        param=branch.param,
-        method=co.method,
-        points=pts,
-        bifurcations=tuple(bifs),
-        status=rest.status if rest is not None else "done",
-        message=rest.message if rest is not None else "one point",
-        flag=flag,
-        pairs=pairs,
-        label=label,
-        parent=branch.label,
-    )
-    return SwitchResult(
-        status="switched",
-        message=(
-            f"period-2T branch from {branch.param}={v_pd:g} (multiplier "
-            f"{mu_pd.real:.4f}), {len(pts)} points, split {split:.3g}"
-        ),
-        value_pd=v_pd,
-        multiplier=mu_pd,
-        split=split,
-        branch=new,
+    eps = tuple(epsilons)
+    if not eps or not all(isinstance(e, float | int) and e > 0.0 for e in eps):
+        raise ValueError(f"epsilons must be positive numbers (got epsilons={eps!r}).")
+    if not 0.0 < overshoot <= 2.0:
+        raise ValueError(f"overshoot must be in (0, 2] (got overshoot={overshoot!r}).")
+    if not min_split > 0.0:
+        raise ValueError(f"min_split must be > 0 (got min_split={min_split!r}).")
+
+
+def _offset(near: BranchPoint, v_pd: float, overshoot: float) -> float:
+    """δ with max(−μ) − 1 ≈ ±``overshoot`` at λ_PD + δ: the test function
+    taken linear between λ_PD (0) and the bracketing point ``near``."""
+    gap = abs(near.value - v_pd)
+    f = _pd_test(near.orbit)
+    if not math.isfinite(f) or f == 0.0:
+        return 0.5 * gap
+    return min(gap, gap * overshoot / abs(f))
+
+
+def _solve(
+    branch: Branch,
+    value: float,
+    guess: PeriodicOrbit,
+    settings: tuple[SolverOptions, OrbitOptions],
+) -> tuple[PeriodicOrbit, BranchPoint | None]:
+    """The orbit at λ = ``value`` from ``guess``, and its branch point."""
+    opts, oo = settings
+    f, p = set_parameter(branch.flag, branch.pairs, branch.param, value)
+    orb = periodic_orbit(f, p, guess, opts, oo)
+    if not orb.converged:
+        return orb, None
+    growth = leading_mode(f, p).growth_rate
+    return orb, BranchPoint(value=value, orbit=orb, dlambda_ds=1.0, growth_rate=growth)
+
+
+def _doubled_guess(orb: PeriodicOrbit, eps: float, v: FloatArray) -> PeriodicOrbit:
+    """x₁ + ε v as a multiplicity-2 guess of period 2T."""
+    x = orb.x0.copy()
+    x[orb.active] += eps * v
+    return PeriodicOrbit.from_state(
+        orb.system, x, 2.0 * orb.period, 2 * orb.multiplicity, orb.discrete.copy()
     )
 
 
-def _search_period_two(
-    prob: _Problem,
-    base2: PeriodicOrbit,
-    z2: NDArray[np.float64],
-    t: NDArray[np.float64],
-    settings: tuple[ContinuationOptions, OrbitOptions],
-    epsilon: float,
+def _flip_vector(orb: PeriodicOrbit) -> tuple[complex, FloatArray]:
+    """The multiplier nearest −1 and its unit real eigenvector (active unknowns)."""
+    w, vecs = np.linalg.eig(orb.monodromy)
+    k = int(np.argmin(np.abs(w + 1.0)))
+    v = np.real(vecs[:, k])
+    return complex(w[k]), v / np.linalg.norm(v)
+
+
+def _first_period_two(
+    branch: Branch,
+    v1: float,
+    orb_pd: PeriodicOrbit,
+    epsilons: Sequence[float],
     min_split: float,
-) -> tuple[PeriodicOrbit | None, float, NDArray[np.float64]]:
-    """Newton on the doubled period map from ±ε, ±ε/2 along ``t`` off the
-    doubling point: the first orbit whose two half-periods differ by more
-    than ``min_split`` (None if none), the largest split seen, and its
-    corrector solution (the parameter offset is its last entry)."""
-    co, oo = settings
-    split, zc = 0.0, z2
-    for eps in (epsilon, -epsilon, 0.5 * epsilon, -0.5 * epsilon):
-        res = _corrector(prob, base2, z2 + eps * t, t, co.corrector_iter, oo.tol)
-        if res is None:
-            continue
-        zc = res[0]
-        na = base2.active.size
-        x = base2.x0.copy()
-        x[base2.active] = zc[:na]
-        guess = dataclasses.replace(base2, x0=x, period=float(zc[na]))
-        pt = _point(prob, float(zc[-1]), guess, oo, 1.0)
+    settings: tuple[SolverOptions, OrbitOptions],
+) -> tuple[tuple[BranchPoint, float, float] | None, str]:
+    """Step 3 at λ₁ = ``v1``: (first period-2T point, its ε, its split) or
+    None, and what happened."""
+    opts, oo = settings
+    orb1, _ = _solve(branch, v1, orb_pd, settings)
+    if not orb1.converged:
+        return None, f"no period-T orbit at {branch.param}={v1:g}: {orb1.message}"
+    mu1, v = _flip_vector(orb1)
+    # a failing guess runs to max_iter on the doubled map: keep that short
+    scan = (opts, dataclasses.replace(oo, max_iter=min(oo.max_iter, 12)))
+    best = 0.0
+    for e in sorted(epsilons):
+        for eps in (e, -e):
+            orb2, pt = _solve(branch, v1, _doubled_guess(orb1, eps, v), scan)
+            if pt is None or not 1.6 * orb1.period < orb2.period < 2.4 * orb1.period:
+                continue
+            split = half_period_split(orb2)
+            best = max(best, split)
+            if split > min_split:
+                return (pt, eps, split), ""
+    return None, (
+        f"at {branch.param}={v1:g} (multiplier {mu1.real:.4f}) no guess x1 + eps v, "
+        f"eps = +-{', +-'.join(f'{e:g}' for e in sorted(epsilons))}, converged to a "
+        f"period-2T orbit (largest split {best:.2e} <= min_split {min_split:g}); "
+        "the doubling may be subcritical (try stop on the other side) or "
+        "non-smooth (docs/orbits.md §5.1)"
+    )
+
+
+def _approach(
+    branch: Branch,
+    start: BranchPoint,
+    v_pd: float,
+    delta: float,
+    side: float,
+    min_split: float,
+    settings: tuple[SolverOptions, OrbitOptions],
+) -> list[tuple[BranchPoint, float]]:
+    """Step 4: the period-2T orbits at λ_PD + δ·(0.6, 0.35, 0.15), each from
+    the previous, ordered from λ_PD outwards; stops at the first that fails
+    or falls back onto the period-T orbit."""
+    out: list[tuple[BranchPoint, float]] = []
+    guess = start.orbit
+    for frac in _APPROACH:
+        orb, pt = _solve(branch, v_pd + side * frac * delta, guess, settings)
         if pt is None:
-            continue
-        split = _split(pt.orbit)
-        if split > min_split:
-            return pt.orbit, split, zc
-    return None, split, zc
+            break
+        split = half_period_split(orb)
+        if split <= min_split:
+            break
+        out.append((pt, split))
+        guess = orb
+    return out[::-1]
+
+
+def _forward(
+    branch: Branch,
+    start: BranchPoint,
+    stop: float,
+    min_split: float,
+    settings: tuple[SolverOptions, ContinuationOptions, OrbitOptions],
+) -> tuple[list[tuple[BranchPoint, float]], Branch]:
+    """Step 5: the continuation from λ₁ to ``stop`` (its first point, the
+    start itself, left out), cut at the first point whose split falls below
+    ``min_split``; and the continuation's Branch (status, labels)."""
+    opts, co, oo = settings
+    f, p = set_parameter(branch.flag, branch.pairs, branch.param, start.value)
+    if abs(stop - start.value) <= 1e-9 * max(1.0, abs(stop)):
+        empty = Branch(
+            param=branch.param,
+            method=co.method,
+            points=(start,),
+            bifurcations=(),
+            status="done",
+            message="one point",
+            flag=f,
+            pairs=p,
+        )
+        return [], empty
+    rest = continue_orbits(
+        f, p, branch.param, start.value, stop, guess=start.orbit, options=opts,
+        continuation=co, orbit_options=oo,
+    )  # fmt: skip
+    out: list[tuple[BranchPoint, float]] = []
+    for pt in rest.points[1:]:  # the first re-solves the start
+        split = half_period_split(pt.orbit)
+        if split <= min_split:
+            rest = dataclasses.replace(
+                rest,
+                status="collapsed",
+                message=(
+                    f"the period-2T orbit fell back onto the period-T one at "
+                    f"{branch.param}={pt.value:g} (split {split:.1e})"
+                ),
+            )
+            break
+        out.append((pt, split))
+    return out, rest
+
+
+def _fit_root(points: Sequence[BranchPoint], splits: Sequence[float]) -> float:
+    """λ_fit of split² = c (λ − λ_fit) (least squares), NaN with < 2 points."""
+    if len(points) < 2:
+        return math.nan
+    lam = np.array([p.value for p in points])
+    s2 = np.asarray(splits) ** 2
+    c, d = np.polyfit(lam, s2, 1)
+    return float(-d / c) if c != 0.0 else math.nan
 
 
 def _pd_test(orb: PeriodicOrbit) -> float:
@@ -363,8 +540,7 @@ def _locate(
     orb = near.orbit
     side = 0
     for it in range(max_iter):
-        f, p = set_parameter(branch.flag, branch.pairs, branch.param, v)
-        orb = periodic_orbit(f, p, orb, opts, oo)
+        orb, _ = _solve(branch, v, orb, (opts, oo))
         if not orb.converged:
             return v, orb
         fv = _pd_test(orb)
@@ -385,9 +561,9 @@ def _locate(
     return v, orb
 
 
-def _not_switched(v_pd: float, mu: complex, why: str) -> SwitchResult:
+def _failure(status: str, why: str, v_pd: float, mu: complex) -> SwitchResult:
     return SwitchResult(
-        status="not_switched",
+        status=status,
         message=why,
         value_pd=v_pd,
         multiplier=mu,
