@@ -103,7 +103,8 @@ def test_fig4_optimal_electrode(quick_dir):
     trigger does not enter).
 
     Measured span [0.33, 0.83] (weak-coupling predictor [0.325, 0.825]);
-    tolerance ±0.05 on each end (Nelder–Mead xatol 5e-3 but a flat optimum).
+    tolerance ±0.05 on each end (quadratic search to 0.0025 in s, but a flat
+    optimum).
     The gain over the full electrode is pinned to 2.0 ± 0.1.
     """
     ds = load_figure_data(quick_dir / "fig4.nc")

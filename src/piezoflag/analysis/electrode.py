@@ -3,7 +3,8 @@
 Two tools to choose the span [s⁻, s⁺] of a harvesting pair (or the split
 points of several contiguous pairs), jointly with the load β:
 
-* :func:`predict_electrode`, the weak-coupling predictor of docs/model.md §7.4–§7.5.
+* :func:`predict_electrode`, the weak-coupling predictor of docs/model.md §7.4–§7.5
+  (in :mod:`piezoflag.analysis.electrode_predictor`, re-exported here).
   On the *uncoupled* limit cycle (α → 0) the first harmonic
   Θ(s) = (2/T)∫θ(s,t)e^{−iωt}dt of the local angle is computed, and the
   harvested power of a pair under a prescribed Δθ_p = Re(Θ_p e^{iωt}) is
@@ -41,9 +42,16 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.interpolate import CubicSpline
 from scipy.optimize import minimize
 
+from piezoflag.analysis.electrode_predictor import (
+    MIN_LENGTH,
+    ElectrodePrediction,
+    angle_harmonic,
+    contiguous_pairs,
+    optimal_x,
+    predict_electrode,
+)
 from piezoflag.analysis.feedback import (
     ProgressCallback,
     ProgressUpdate,
@@ -65,332 +73,16 @@ __all__ = [
     "ElectrodePrediction",
     "angle_harmonic",
     "contiguous_pairs",
+    "coupled_start",
+    "optimal_x",
     "optimize_electrode",
     "predict_electrode",
 ]
 
 FloatArray = NDArray[np.float64]
 
-#: Shortest electrode allowed in the optimisation (unit L).
-MIN_LENGTH = 0.02
 #: β range searched (flow units).
 BETA_BOUNDS = (0.02, 200.0)
-
-
-def _frequency_kw(method: Any, omega: float | None) -> dict[str, float]:
-    """``omega=`` for a circuit whose weak-coupling power depends on the drive
-    frequency as well as on x (the resonant loads, docs/resonant.md §3)."""
-    import inspect
-
-    if omega is not None and "omega" in inspect.signature(method).parameters:
-        return {"omega": float(omega)}
-    return {}
-
-
-def _normalised_power(
-    circuit: Circuit, x: FloatArray | float, omega: float | None = None
-) -> Any:
-    """p(x) of docs/model.md §5.5 for the circuit (ideal inversion for SSHI;
-    at the drive frequency ``omega`` for a resonant load)."""
-    f = circuit.normalised_power
-    return f(x, **_frequency_kw(f, omega))
-
-
-def optimal_x(circuit: Circuit, omega: float | None = None) -> float:
-    """Weak-coupling optimal x = βω: 1 (resistive) or x_opt(γ) (SSHI); for a
-    resonant load at the flapping angular frequency ``omega``.
-
-    Examples
-    --------
-    >>> from piezoflag import ElectrodePair, SSHICircuit, StandardCircuit
-    >>> optimal_x(StandardCircuit(alpha=0.1, beta=1.0))
-    1.0
-    >>> round(optimal_x(SSHICircuit(alpha=0.1, beta=1.0, q_i=1.9)), 4)
-    3.5583
-    """
-    f = circuit.optimal_x
-    return float(f(**_frequency_kw(f, omega)))
-
-
-def angle_harmonic(
-    lc: LimitCycle, s: FloatArray | None = None, n_cycles: int | None = None
-) -> tuple[FloatArray, NDArray[np.complex128], float]:
-    """First harmonic Θ(s) of the local angle θ(s, t) over whole final cycles.
-
-    Θ(s) = (2/T_w) ∫ θ(s,t) e^{−iωt} dt over the last ``n_cycles`` cycles
-    (between up-crossings of y(1,t)), θ = y' + y'³/6 (docs/model.md §2.4).
-
-    Parameters
-    ----------
-    lc
-        A saturated limit cycle (normally the uncoupled one).
-    s
-        Arc-length points, shape (n_s,); default 201 points on [0, 1].
-    n_cycles
-        Cycles averaged; default ``lc.solution.options.average_cycles``.
-
-    Returns
-    -------
-    s : ndarray, shape (n_s,)
-    theta : ndarray of complex, shape (n_s,)
-        Θ(s) (θ(s,t) ≈ Re(Θ e^{iωt})).
-    omega : float
-        ω = 2π/T.
-
-    Raises
-    ------
-    ValueError
-        If the run holds fewer than two whole cycles.
-    """
-    sol = lc.solution
-    s = np.linspace(0.0, 1.0, 201) if s is None else np.asarray(s, dtype=float)
-    cyc = sol.cycles
-    k = n_cycles if n_cycles is not None else sol.options.average_cycles
-    k = min(k, len(cyc) - 2)
-    if k < 1:
-        raise ValueError(
-            f"angle_harmonic needs a run with at least 3 up-crossings (got "
-            f"{len(cyc)}); the limit cycle status is {lc.status.name}."
-        )
-    t0, t1 = float(cyc[-1 - k, 0]), float(cyc[-1, 0])
-    win = (sol.t >= t0) & (sol.t <= t1)
-    t = sol.t[win]
-    omega = 2.0 * math.pi * k / (t1 - t0)
-    theta = sol.angle_field(s, win)  # (n_t, n_s); any model and basis
-    e = np.exp(-1j * omega * t)
-    th = 2.0 * np.trapezoid(theta * e[:, None], t, axis=0) / (t[-1] - t[0])
-    return s, th, omega
-
-
-def contiguous_pairs(
-    circuit: Circuit, splits: tuple[float, ...], betas: tuple[float, ...]
-) -> tuple[ElectrodePair, ...]:
-    """Pairs tiling [0, 1] at ``splits``, each with ``circuit`` at its own β.
-
-    Examples
-    --------
-    >>> from piezoflag import ElectrodePair, SSHICircuit, StandardCircuit
-    >>> ps = contiguous_pairs(StandardCircuit(alpha=0.1, beta=1.0), (0.4,), (1.0, 2.0))
-    >>> [(p.s_minus, p.s_plus, p.circuit.beta) for p in ps]
-    [(0.0, 0.4, 1.0), (0.4, 1.0, 2.0)]
-    """
-    edges = (0.0, *splits, 1.0)
-    if len(betas) != len(edges) - 1:
-        raise ValueError(
-            f"need one beta per pair: {len(edges) - 1} pairs (got {len(betas)} betas)."
-        )
-    return tuple(
-        ElectrodePair(
-            s_minus=a, s_plus=b, circuit=dataclasses.replace(circuit, beta=bt)
-        )
-        for a, b, bt in zip(edges[:-1], edges[1:], betas, strict=True)
-    )
-
-
-@dataclass(frozen=True, kw_only=True)
-class ElectrodePrediction:
-    """Weak-coupling prediction (docs/model.md §7.4–§7.5).
-
-    Attributes
-    ----------
-    s_minus, s_plus : float
-        Best single electrode, maximising ``J = |ΔΘ|²/ℓ`` (``n_pairs == 1``).
-    splits : tuple of float
-        Best split points for contiguous pairs (``n_pairs > 1``), else ().
-    objective, objective_full : float
-        ``Σ_p |ΔΘ_p|²/ℓ_p`` at the optimum and for one full-length pair.
-    omega, amplitude : float
-        ω and A of the uncoupled cycle.
-    beta : float
-        β_opt = x_opt/ω for the circuit.
-    efficiency, efficiency_full : float
-        Predicted η = 2P/(M* A) at the optimum and for the full electrode.
-    s, theta : ndarray
-        The arc-length grid and Θ(s) used.
-    """
-
-    s_minus: float
-    s_plus: float
-    splits: tuple[float, ...]
-    objective: float
-    objective_full: float
-    omega: float
-    amplitude: float
-    beta: float
-    efficiency: float
-    efficiency_full: float
-    s: FloatArray = field(repr=False)
-    theta: NDArray[np.complex128] = field(repr=False)
-    base: LimitCycle = field(repr=False)
-
-    @property
-    def gain(self) -> float:
-        """Predicted η gain over the full-length electrode."""
-        return self.objective / self.objective_full
-
-    def pairs(self, circuit: Circuit) -> tuple[ElectrodePair, ...]:
-        """The predicted electrode(s), with ``circuit`` at the predicted β."""
-        if self.splits:
-            return contiguous_pairs(
-                circuit, self.splits, (self.beta,) * (len(self.splits) + 1)
-            )
-        return (
-            ElectrodePair(
-                s_minus=self.s_minus,
-                s_plus=self.s_plus,
-                circuit=dataclasses.replace(circuit, beta=self.beta),
-            ),
-        )
-
-    def efficiency_of(
-        self,
-        flag: FlagParams,
-        circuit: Circuit,
-        s_minus: float,
-        s_plus: float,
-        beta: float,
-    ) -> float:
-        """Predicted η of one electrode [s⁻, s⁺] at load β (docs/model.md (7.8))."""
-        spl = CubicSpline(self.s, self.theta)
-        d = float(abs(spl(s_plus) - spl(s_minus))) ** 2  # a scalar: s± are floats
-        p = float(_normalised_power(circuit, beta * self.omega, self.omega))
-        power = (
-            circuit.alpha**2
-            * self.omega
-            * d
-            * p
-            / (flag.u_star**2 * (s_plus - s_minus))
-        )
-        return 2.0 * power / (flag.m_star * self.amplitude)
-
-    def to_dict(self) -> dict[str, Any]:
-        """JSON-ready summary."""
-        return {
-            "s_minus": self.s_minus,
-            "s_plus": self.s_plus,
-            "splits": list(self.splits),
-            "objective": self.objective,
-            "objective_full": self.objective_full,
-            "gain": self.gain,
-            "omega": self.omega,
-            "amplitude": self.amplitude,
-            "beta": self.beta,
-            "efficiency": self.efficiency,
-            "efficiency_full": self.efficiency_full,
-        }
-
-
-def predict_electrode(
-    flag: FlagParams,
-    circuit: Circuit,
-    *,
-    n_pairs: int = 1,
-    n_grid: int = 201,
-    options: SolverOptions | None = None,
-    base: LimitCycle | None = None,
-) -> ElectrodePrediction:
-    """Weak-coupling optimal electrode(s) and load (docs/model.md §7.4–§7.5).
-
-    Parameters
-    ----------
-    flag
-        Flag parameters.
-    circuit
-        Circuit (its α and γ are used; its β is ignored).
-    n_pairs
-        1: one pair [s⁻, s⁺] anywhere. 2 or more: contiguous pairs tiling
-        [0, 1]; the split points are optimised (on the grid for 2 pairs).
-    n_grid
-        Points of the s grid on which J is maximised exhaustively.
-    options
-        Solver options of the uncoupled run.
-    base
-        A precomputed uncoupled :class:`LimitCycle` (saves one run).
-
-    Returns
-    -------
-    ElectrodePrediction
-
-    Examples
-    --------
-    >>> import dataclasses
-    >>> from piezoflag.case import PAPER_FLAG
-    >>> from piezoflag import ElectrodePair, SSHICircuit, StandardCircuit
-    >>> pr = predict_electrode(dataclasses.replace(PAPER_FLAG, n_modes=6),
-    ...     StandardCircuit(alpha=0.1, beta=1.0))
-    >>> pr.gain > 1.0, 0.0 <= pr.s_minus < pr.s_plus <= 1.0
-    (True, True)
-    """
-    if isinstance(n_pairs, bool) or not isinstance(n_pairs, int) or n_pairs < 1:
-        raise ValueError(f"n_pairs must be an integer >= 1 (got n_pairs={n_pairs!r}).")
-    lc = base if base is not None else limit_cycle(flag, (), options)
-    if not lc.fluttering:
-        raise ValueError(
-            "the uncoupled flag does not flutter at these parameters "
-            f"(status {lc.status.name}); no electrode can harvest."
-        )
-    s, th, omega = angle_harmonic(lc, np.linspace(0.0, 1.0, n_grid))
-    full = float(abs(th[-1] - th[0]) ** 2)
-    i, j = np.triu_indices(n_grid, k=1)
-    ell = s[j] - s[i]
-    ok = ell >= MIN_LENGTH - 1e-12
-    splits: tuple[float, ...]
-    if n_pairs == 1:
-        jv = np.where(ok, np.abs(th[j] - th[i]) ** 2 / ell, -np.inf)
-        k = int(np.argmax(jv))
-        sm, sp, best, splits = float(s[i[k]]), float(s[j[k]]), float(jv[k]), ()
-    else:
-        # contiguous tiling: exhaustive for 2 pairs, equal split refined by NM beyond
-        def obj(spl: tuple[float, ...]) -> float:
-            edges = np.array([0.0, *spl, 1.0])
-            if np.any(np.diff(edges) < MIN_LENGTH):
-                return -np.inf
-            d = CubicSpline(s, th)(edges)
-            return float(np.sum(np.abs(np.diff(d)) ** 2 / np.diff(edges)))
-
-        if n_pairs == 2:
-            vals = [obj((float(x),)) for x in s[1:-1]]
-            splits = (float(s[1 + int(np.argmax(vals))]),)
-        else:
-            x0 = np.linspace(0, 1, n_pairs + 1)[1:-1]
-
-            def neg_obj(x: NDArray[np.float64]) -> float:
-                return -obj(tuple(np.sort(x)))
-
-            r = minimize(
-                neg_obj,
-                x0,
-                method="Nelder-Mead",
-                options={"xatol": 1e-4, "fatol": 1e-10},
-            )
-            splits = tuple(float(v) for v in np.sort(r.x))
-        best = obj(splits)
-        sm, sp = 0.0, 1.0
-    x_opt = optimal_x(circuit, omega)
-    beta = x_opt / omega
-    p = float(_normalised_power(circuit, x_opt, omega))
-    scale = (
-        2.0
-        * circuit.alpha**2
-        * omega
-        * p
-        / (flag.u_star**2 * flag.m_star * lc.amplitude)
-    )
-    return ElectrodePrediction(
-        s_minus=sm,
-        s_plus=sp,
-        splits=splits,
-        objective=best,
-        objective_full=full,
-        omega=omega,
-        amplitude=lc.amplitude,
-        beta=beta,
-        efficiency=scale * best,
-        efficiency_full=scale * full,
-        s=s,
-        theta=th,
-        base=lc,
-    )
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -575,8 +267,22 @@ class _Objective:
         )
 
 
-def _extend_state(lc: LimitCycle, flag: FlagParams, n_pairs: int) -> FloatArray:
-    """State for ``n_pairs`` pairs starting from another run's (q, q̇), v = 0."""
+def coupled_start(lc: LimitCycle, flag: FlagParams, n_pairs: int) -> FloatArray:
+    """State for ``n_pairs`` pairs starting from another run's (q, q̇), v = 0
+    (e.g. a coupled run started on the uncoupled cycle).
+
+    Examples
+    --------
+    >>> import dataclasses
+    >>> from piezoflag.analysis.limit_cycle import limit_cycle
+    >>> from piezoflag.case import PAPER_FLAG
+    >>> from piezoflag.params.options import SolverOptions
+    >>> flag = dataclasses.replace(PAPER_FLAG, n_modes=4)
+    >>> lc = limit_cycle(flag, (), SolverOptions(t_max=5.0, t_min=1.0))
+    >>> x = coupled_start(lc, flag, 2)  # (q, q̇) kept, the circuit states zero
+    >>> bool((x[:8] == lc.solution.x_end[:8]).all()), bool((x[8:] == 0.0).all())
+    (True, True)
+    """
     n = flag.n_modes
     x = np.zeros(StateLayout(n, n_pairs).n_state)
     x[: 2 * n] = lc.solution.x_end[: 2 * n]
@@ -655,6 +361,88 @@ def _nelder_mead(
     )
 
 
+#: Scale of the quadratic search's variables: (4 s, ln β). On the paper's
+#: uncoupled cycle the Hessian of ln η_pred in (s⁻, s⁺, ln β) is about
+#: diag(−18, −16, −1) (−0.5 in ln β for SSHI), so in these units ln η ≈
+#: −½|δ|² near the optimum and one trust radius fits every coordinate.
+QUADRATIC_SCALE = (4.0, 1.0)
+#: Trust radii of the quadratic search in those units: the first steps (0.05
+#: in s, 20 % in β) and the final radius, where η is within ≈ ½(0.01)² = 5e-5
+#: of the model's maximum (relative), as the ln β tolerance 0.01 of the loads.
+QUADRATIC_RADII = (0.2, 0.01)
+
+
+def _quadratic(
+    obj: Any,
+    start: np.ndarray,
+    n_geo: int,
+    maxfev: int,
+    lb_bounds: tuple[float, float],
+) -> None:
+    """Refine from ``start`` by COBYQA (a trust-region method on quadratic
+    interpolation models, SciPy ≥ 1.14) in the units of
+    :data:`QUADRATIC_SCALE`, at most ``maxfev`` evaluations; the objective
+    keeps the best run. 2n + 1 evaluations build the first model, then each
+    step costs one."""
+    w = np.array(
+        [QUADRATIC_SCALE[0]] * n_geo + [QUADRATIC_SCALE[1]] * (len(start) - n_geo)
+    )
+    lo, hi = math.log(lb_bounds[0]), math.log(lb_bounds[1])
+    bounds: list[tuple[float, float]] = [(0.0, float(w[0]))] * n_geo + [(lo, hi)] * (
+        len(start) - n_geo
+    )
+    y0 = np.clip(start * w, [b[0] for b in bounds], [b[1] for b in bounds])
+    with warnings.catch_warnings():
+        # a budget-limited stop is the caller's choice, not a failure
+        warnings.simplefilter("ignore", RuntimeWarning)
+        minimize(  # type: ignore[call-overload]  # scipy-stubs lack COBYQA's options
+            lambda y: obj(np.asarray(y) / w),
+            y0,
+            method="COBYQA",
+            bounds=bounds,
+            options={
+                "maxfev": maxfev,
+                "initial_tr_radius": QUADRATIC_RADII[0],
+                "final_tr_radius": QUADRATIC_RADII[1],
+            },
+        )
+
+
+def _check_search(
+    grid: str,
+    grid_step: float,
+    circuit: Any,
+    valid_only: Any,
+    method: str,
+    start: Any,
+    n_pairs: int,
+) -> None:
+    """The one-line errors of :func:`optimize_electrode`'s arguments."""
+    if grid not in ("full", "predictor", "none"):
+        raise ValueError(
+            f"grid must be 'full', 'predictor' or 'none' (got grid={grid!r})."
+        )
+    if not 0.01 <= grid_step <= 0.5:
+        raise ValueError(
+            f"grid_step must be in [0.01, 0.5] (got grid_step={grid_step})."
+        )
+    if not isinstance(circuit, CircuitParams):
+        raise TypeError(
+            f"circuit must be a circuit object (got {type(circuit).__name__})."
+        )
+    if not isinstance(valid_only, bool):
+        raise TypeError(f"valid_only must be True or False (got {valid_only!r}).")
+    if method not in ("nelder-mead", "quadratic"):
+        raise ValueError(
+            f"method must be 'nelder-mead' or 'quadratic' (got method={method!r})."
+        )
+    if start is not None and (n_pairs != 1 or len(start) != 3):
+        raise ValueError(
+            f"start must be (s_minus, s_plus, beta) of one pair (got start={start!r}"
+            f", n_pairs={n_pairs})."
+        )
+
+
 def optimize_electrode(
     flag: FlagParams,
     circuit: Circuit,
@@ -668,6 +456,9 @@ def optimize_electrode(
     prediction: ElectrodePrediction | None = None,
     valid_only: bool = False,
     progress: ProgressCallback | None = None,
+    method: str = "nelder-mead",
+    start: tuple[float, float, float] | None = None,
+    x0: FloatArray | None = None,
 ) -> ElectrodeOptimum:
     """Electrode geometry and load β maximising η in the full coupled model.
 
@@ -704,6 +495,18 @@ def optimize_electrode(
     progress
         Receives a :class:`~piezoflag.analysis.feedback.ProgressUpdate` after
         each full-model run (``total``: the grid plus the refinement budget).
+    method
+        Refinement: ``"nelder-mead"`` (bounded simplex, xatol 5e-3, fatol
+        1e-4 η) or ``"quadratic"`` (COBYQA trust region on quadratic models
+        in the units (4 s, ln β) of :data:`QUADRATIC_SCALE`, final radius
+        0.01: η within ≈ 5e-5 of the model's maximum; about 15–25
+        evaluations from a start near the optimum).
+    start
+        ``(s_minus, s_plus, beta)`` to start from instead of the predictor
+        and the grid (continuation from a neighbouring optimum, one pair).
+    x0
+        Start state of the first run (e.g. the final state of that
+        neighbouring optimum); default: the uncoupled cycle's, v = 0.
 
     Returns
     -------
@@ -725,41 +528,37 @@ def optimize_electrode(
     >>> opt.efficiency > 0
     True
     """
-    if grid not in ("full", "predictor", "none"):
-        raise ValueError(
-            f"grid must be 'full', 'predictor' or 'none' (got grid={grid!r})."
-        )
-    if not 0.01 <= grid_step <= 0.5:
-        raise ValueError(
-            f"grid_step must be in [0.01, 0.5] (got grid_step={grid_step})."
-        )
-    if not isinstance(circuit, CircuitParams):
-        raise TypeError(
-            f"circuit must be a circuit object (got {type(circuit).__name__})."
-        )
+    _check_search(grid, grid_step, circuit, valid_only, method, start, n_pairs)
     pred = (
         prediction
         if prediction is not None
         else predict_electrode(flag, circuit, n_pairs=n_pairs, options=options)
     )
-    if not isinstance(valid_only, bool):
-        raise TypeError(f"valid_only must be True or False (got {valid_only!r}).")
     obj = _Objective(
         flag,
         circuit,
         n_pairs,
         options,
-        _extend_state(pred.base, flag, n_pairs),
+        coupled_start(pred.base, flag, n_pairs) if x0 is None else np.array(x0),
         valid_only,
         check_progress(progress),
     )
     nodes = np.round(np.arange(0.0, 1.0 + 1e-9, grid_step), 10)
     refining = refine and maxfev > 0
-    start, scale = _start_point(
-        obj, pred, flag, circuit, n_pairs, grid, nodes, maxfev * refining
-    )
-    if refine and maxfev > 0:
-        _nelder_mead(obj, start, scale, 2 if n_pairs == 1 else n_pairs - 1, maxfev)
+    if start is not None:  # continuation: no grid, the neighbour's optimum
+        z0 = np.array([start[0], start[1], math.log(start[2])])
+        obj.budget = 1 + maxfev * refining
+        obj(z0)
+        scale = np.array([0.1, 0.1, 0.4])
+    else:
+        z0, scale = _start_point(
+            obj, pred, flag, circuit, n_pairs, grid, nodes, maxfev * refining
+        )
+    n_geo = 2 if n_pairs == 1 else n_pairs - 1
+    if refining and method == "quadratic":
+        _quadratic(obj, z0, n_geo, maxfev, BETA_BOUNDS)
+    elif refining:
+        _nelder_mead(obj, z0, scale, n_geo, maxfev)
     obj.report(final=True)
     if obj.best is None:
         raise ValueError(

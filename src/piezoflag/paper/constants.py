@@ -68,8 +68,10 @@ class Resolution:
         Points of the β grids.
     alphas_fig4, q_values_fig5
         α grid of Fig. 4 and Q_i values of Fig. 5.
-    electrode_grid, electrode_step, electrode_maxfev
-        :func:`~piezoflag.electrode.optimize_electrode` settings.
+    electrode_grid, electrode_step, electrode_maxfev, electrode_method
+        :func:`~piezoflag.electrode.optimize_electrode` settings (the grid
+        ranks the first α's start; each next α of Fig. 4 starts from the
+        previous optimum).
     beta_xatol
         Tolerance on ln β of the optimal-load searches.
     model
@@ -90,6 +92,11 @@ class Resolution:
     electrode_grid: str = "full"
     electrode_step: float = 0.1
     electrode_maxfev: int = 60
+    # "quadratic" (α-continuation, 16-33 runs per point instead of ~116) loses
+    # the global optimum of the tip-triggered SSHI electrode at α >= 0.3
+    # (measured at FULL: η 4.7 % low at α = 0.5, C7's verdict changes), so the
+    # presets keep the full grid + Nelder-Mead (issue #13, docs/reproduce.md)
+    electrode_method: str = "nelder-mead"
     beta_xatol: float = 0.01
     model: str = "cubic"
     n_nodes: int = 24

@@ -21,9 +21,10 @@ pair unless stated):
         relative SSHI gain.
 ``5``   SSHI η(β) for several Q_i at α = 0.25, Γ = 180; η_max and β_opt(Q_i).
 
-The β scans and optimal loads use :func:`piezoflag.sweep.optimize` (seed
-sweep + bounded search on ln β); the electrode optimum uses
-:func:`piezoflag.electrode.optimize_electrode`.
+The β scans and optimal loads of Figs. 2 and 5 use :func:`piezoflag.sweep.optimize`
+(seed sweep + bounded search on ln β); Fig. 4 continues its optima along α
+(:func:`piezoflag.paper.optima.fig4_optima`, with
+:func:`piezoflag.electrode.optimize_electrode` for the electrode).
 """
 
 from __future__ import annotations
@@ -42,7 +43,6 @@ from piezoflag._version import __version__
 from piezoflag.analysis.electrode import (
     ElectrodePrediction,
     optimal_x,
-    optimize_electrode,
     predict_electrode,
 )
 from piezoflag.analysis.feedback import (
@@ -79,11 +79,15 @@ from piezoflag.paper.datasets import (
     warn_invalid_runs,
 )
 from piezoflag.paper.metrics import last_cycles_window, spectral_fraction, summarize
-from piezoflag.paper.optima import full_pair, optimum_over_beta, seed_records
+from piezoflag.paper.optima import (
+    fig4_optima,
+    full_pair,
+    optimum_over_beta,
+    seed_records,
+)
 from piezoflag.paper.own_pair import (
     OWN_PAIR_TRIGGER,
     PAIR_BETA_FACTOR,
-    own_pair_optimum,
     phase_lag,
 )
 from piezoflag.params.flag import FlagParams
@@ -390,60 +394,16 @@ def figure_3(res: Resolution = FULL, *, base: FigureBase | None = None) -> Any:
 # ---------------------------------------------------------------------------
 
 
-def _task_fig4(
-    flag: FlagParams, circuit: Circuit, base: LimitCycle, res: Resolution
-) -> dict[str, dict[str, float]]:
-    opts = resolution_options(res)
-    pred = predict_electrode(flag, circuit, base=base)
-    # workers=1: this task already runs in a worker process
-    full, _ = optimum_over_beta(
-        flag,
-        circuit,
-        (pred.beta / 3.0, pred.beta * 3.0),
-        opts,
-        n_seed=3,
-        xatol=res.beta_xatol,
-        workers=1,
-    )
-    full.update(s_minus=0.0, s_plus=1.0)
-    opt = optimize_electrode(
-        flag,
-        circuit,
-        grid=res.electrode_grid,
-        grid_step=res.electrode_step,
-        maxfev=res.electrode_maxfev,
-        options=opts,
-        prediction=pred,
-    )
-    best = summarize(opt.result)
-    best.update(
-        beta=opt.beta[0],
-        s_minus=opt.s_minus,
-        s_plus=opt.s_plus,
-        n_evaluations=float(opt.n_evaluations),
-    )
-    lag_run = phase_lag(opt.result, opt.s_minus, opt.s_plus)
-    if math.isfinite(full["efficiency"]) and full["efficiency"] > best["efficiency"]:
-        best = dict(full)  # the full electrode is better: keep it
-        lag_run = 0.0  # Δθ of the full pair is θ(L) itself
-    pred_rec = {
-        "s_minus": pred.s_minus,
-        "s_plus": pred.s_plus,
-        "beta": pred.beta,
-        "efficiency": pred.efficiency,
-        "efficiency_full": pred.efficiency_full,
+def _fig4_runs(
+    flag: FlagParams, base: FigureBase, res: Resolution, uncoupled: LimitCycle
+) -> list[dict[str, Any]]:
+    """Fig. 4's optima per (α, circuit), by continuation along α
+    (:func:`~piezoflag.paper.optima.fig4_optima`)."""
+    chains = {
+        k: [_circuit(k, a, 1.0, base.q_i, base.gamma) for a in res.alphas_fig4]
+        for k in ("standard", "sshi_rlc")
     }
-    out = {"full": full, "optimal": best, "prediction": pred_rec}
-    if isinstance(circuit, SSHICircuit | SSHIRLCCircuit):
-        own, lag_own = own_pair_optimum(flag, circuit, best, res)
-        out["own_pair"] = own
-        out["lag"] = {
-            "predictor": phase_lag(base, pred.s_minus, pred.s_plus),
-            "uncoupled": phase_lag(base, best["s_minus"], best["s_plus"]),
-            "coupled_tip": lag_run,
-            "coupled_pair": lag_own,
-        }
-    return out
+    return fig4_optima(flag, chains, uncoupled, res)
 
 
 def figure_4(res: Resolution = FULL, *, base: FigureBase | None = None) -> Any:
@@ -451,14 +411,16 @@ def figure_4(res: Resolution = FULL, *, base: FigureBase | None = None) -> Any:
 
     For each α and circuit (standard; SSHI with Q_i = 1.9, Γ = 180, switched
     at the extrema of θ(L) as in the paper, :data:`PAPER_TRIGGER`) the load
-    is optimised (bounded Brent on ln β) for the full-length pair, and the
+    is optimised for the full-length pair (parabolic search on ln β), and the
     electrode [s⁻, s⁺] jointly with β by
-    :func:`~piezoflag.electrode.optimize_electrode` (weak-coupling predictor,
-    coarse grid, Nelder–Mead). Panel (b) is η_SSHI/η_std − 1.
+    :func:`~piezoflag.electrode.optimize_electrode` (quadratic trust region),
+    both by continuation along α from the weak-coupling predictor's start
+    (:func:`_fig4_runs`; docs/reproduce.md, "Electrode optimisation").
+    Panel (b) is η_SSHI/η_std − 1.
 
     Beside it, the SSHI optimal electrode is rerun with the own-pair trigger
     (extrema of its own Δθ, :data:`OWN_PAIR_TRIGGER`) at its own optimal β
-    (:func:`_own_pair_optimum`; the electrode is the tip trigger's, not
+    (:func:`own_pair_optimum`; the electrode is the tip trigger's, not
     searched again): variables ``pair_*`` over ``alpha``, with
     ``pair_sshi_gain`` against the standard optimal electrode, and the lag of
     Δθ behind θ(L) (:func:`phase_lag`) on the uncoupled cycle, over the
@@ -474,12 +436,7 @@ def figure_4(res: Resolution = FULL, *, base: FigureBase | None = None) -> Any:
     flag, opts = b.flag_at(res), resolution_options(res)
     uncoupled = _uncoupled(flag, opts)
     kinds = ("standard", "sshi_rlc")
-    tasks = [
-        (flag, _circuit(k, a, 1.0, b.q_i, b.gamma), uncoupled, res)
-        for a in res.alphas_fig4
-        for k in kinds
-    ]
-    out = pmap(_task_fig4, tasks, res.jobs)
+    out = _fig4_runs(flag, b, res, uncoupled)
     na, nk = len(res.alphas_fig4), len(kinds)
     xr = import_xarray()
     data: dict[str, Any] = {}
@@ -487,6 +444,12 @@ def figure_4(res: Resolution = FULL, *, base: FigureBase | None = None) -> Any:
     for k in keys:
         arr = np.array([[o[e][k] for e in ("full", "optimal")] for o in out])
         data[k] = (("alpha", "circuit", "electrode"), arr.reshape(na, nk, 2))
+    # limit cycles of each search (the full pair's β; the electrode's, even
+    # where the full electrode won)
+    data["n_evaluations"] = (
+        ("alpha", "circuit", "electrode"),
+        np.array([o["n_evaluations"] for o in out], dtype=float).reshape(na, nk, 2),
+    )
     for k in ("s_minus", "s_plus", "beta", "efficiency", "efficiency_full"):
         data[f"pred_{k}"] = (
             ("alpha", "circuit"),
@@ -522,6 +485,8 @@ def figure_4(res: Resolution = FULL, *, base: FigureBase | None = None) -> Any:
             "grid": res.electrode_grid,
             "step": res.electrode_step,
             "maxfev": res.electrode_maxfev,
+            "method": res.electrode_method,
+            "continuation": "alpha" if res.electrode_method == "quadratic" else "none",
         },
     }
     ds.attrs = dataset_attrs(

@@ -47,18 +47,22 @@ def own_pair_optimum(
     circuit: SSHICircuit | SSHIRLCCircuit,
     best: dict[str, float],
     res: Resolution,
+    x0: np.ndarray | None = None,
 ) -> tuple[dict[str, float], float]:
     """The SSHI electrode ``best`` (found with the tip trigger) with the own-pair
     trigger: bounded Brent on ln β within :data:`PAIR_BETA_FACTOR` of the tip
     optimum, starting with the tip's β itself (a few limit cycles).
 
     Returns the record at the best β and the lag of :func:`phase_lag` on it.
+    ``x0``: start state of the first run (e.g. the tip-trigger optimum's final
+    state); each next run starts from the last regular run's.
     """
     from scipy.optimize import minimize_scalar
 
     opts = resolution_options(res)
     circ = dataclasses.replace(circuit, trigger=OWN_PAIR_TRIGGER)
     runs: dict[float, LimitCycle] = {}
+    state = [x0]
 
     def run(u: float) -> LimitCycle:
         if u not in runs:
@@ -66,7 +70,9 @@ def own_pair_optimum(
             pair = ElectrodePair(
                 s_minus=best["s_minus"], s_plus=best["s_plus"], circuit=c
             )
-            runs[u] = limit_cycle(flag, (pair,), opts)
+            runs[u] = limit_cycle(flag, (pair,), opts, x0=state[0])
+            if runs[u].fluttering and not runs[u].blew_up:
+                state[0] = runs[u].solution.x_end  # continuation in β
         return runs[u]
 
     def score(u: float) -> float:

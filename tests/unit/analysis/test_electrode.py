@@ -15,6 +15,7 @@ from piezoflag import SSHICircuit, StandardCircuit, limit_cycle
 from piezoflag.analysis.electrode import (
     angle_harmonic,
     contiguous_pairs,
+    coupled_start,
     optimal_x,
     optimize_electrode,
     predict_electrode,
@@ -71,6 +72,34 @@ def test_optimizer_improves_on_start(uncoupled_cycle):
     assert opt.efficiency >= start.efficiency * (1 - 1e-3)
     assert opt.n_evaluations <= 8 + 2
     assert 0.0 <= opt.s_minus < opt.s_plus <= 1.0
+
+
+def test_quadratic_search_from_a_neighbour_start(uncoupled_cycle):
+    """``method="quadratic"`` (COBYQA) from a continuation start off the
+    optimum (as Fig. 4 starts each α from the previous one's optimum and
+    final state) starts exactly there and improves on it within its budget."""
+    flag, lc = uncoupled_cycle
+    c = StandardCircuit(alpha=0.1, beta=1.0)
+    pred = predict_electrode(flag, c, base=lc)
+    start = (pred.s_minus + 0.06, pred.s_plus - 0.04, 1.3 * pred.beta)
+    opt = optimize_electrode(
+        flag,
+        c,
+        method="quadratic",
+        start=start,
+        x0=coupled_start(lc, flag, 1),
+        maxfev=9,
+        prediction=pred,
+    )
+    (sm, sp, b), *_ = opt.history[0]["pairs"]
+    assert abs(sm - start[0]) < 1e-12 and abs(sp - start[1]) < 1e-12
+    assert abs(b / start[2] - 1) < 1e-12
+    assert opt.efficiency > opt.history[0]["efficiency"]
+    assert opt.n_evaluations <= 9
+    with pytest.raises(ValueError, match="method"):
+        optimize_electrode(flag, c, method="powell", prediction=pred)
+    with pytest.raises(ValueError, match="start"):
+        optimize_electrode(flag, c, start=(0.2, 0.8), prediction=pred)
 
 
 def test_bad_arguments(uncoupled_cycle):

@@ -1,14 +1,20 @@
 """Convergence diagnosis of the Fig. 4 electrode optima (paper/optima.py) on a
-small synthetic dataset shaped like figure_4's (no run is computed)."""
+small synthetic dataset shaped like figure_4's, and the scalar search of the
+α-continuation (no run is computed)."""
 
 from __future__ import annotations
 
 import json
+import math
 
 import numpy as np
 import xarray as xr
 
-from piezoflag.paper.optima import electrode_search_notes, unconverged_electrodes
+from piezoflag.paper.optima import (
+    electrode_search_notes,
+    parabolic_max,
+    unconverged_electrodes,
+)
 
 PRED = (0.325, 0.825)  # the weak-coupling predictor's electrode (length 0.5)
 PRED_BETA = {"standard": 0.888, "sshi_rlc": 3.16}
@@ -91,3 +97,26 @@ def test_electrode_search_notes() -> None:
     )
     assert electrode_search_notes(xr.Dataset({"eta": ("beta", np.zeros(3))})) == []
     assert unconverged_electrodes(xr.Dataset()) == []
+
+
+def test_parabolic_max_smooth_and_failed_points() -> None:
+    """:func:`parabolic_max` on ln score: a Gaussian score is an exact parabola
+    in ln, so one jump lands on its maximum (5 evaluations); from a start
+    1.2 away it widens the bracket first; a failed run (score 0) on one side
+    is the worst point, not an error. Tolerance: the requested xatol."""
+    calls: list[float] = []
+
+    def gauss(u: float) -> float:
+        calls.append(u)
+        return math.exp(-2.0 * (u - 0.07) ** 2)
+
+    u, n = parabolic_max(gauss, 0.0, 0.15, 0.01)
+    assert abs(u - 0.07) < 0.01 and n == len(calls) <= 5
+    u, n = parabolic_max(gauss, 1.27, 0.15, 0.01)
+    assert abs(u - 0.07) < 0.01 and n <= 10
+
+    def flat_top(u: float) -> float:  # quartic term: not a parabola in ln
+        return 0.0 if u < -0.1 else math.exp(-((u - 0.2) ** 2) - (u - 0.2) ** 4)
+
+    u, n = parabolic_max(flat_top, -0.05, 0.15, 0.01)
+    assert abs(u - 0.2) < 0.01 and n <= 12
