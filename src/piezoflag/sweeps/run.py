@@ -149,6 +149,12 @@ def resolve_orbit(
     return parse_orbit(table, where)
 
 
+#: SolverOptions fields added after stores were first written (issue #13):
+#: at their defaults they stay out of the fingerprint, so a store written
+#: before them still matches and resumes; any other value is recorded.
+_LATER_SOLVER_DEFAULTS: dict[str, Any] = {"start": "perturbation", "extrapolate": False}
+
+
 def _fingerprint(
     flag: FlagParams,
     pairs: tuple[ElectrodePair, ...],
@@ -158,6 +164,9 @@ def _fingerprint(
     """Everything that determines the results; swept entries are nulled."""
     params = params_dict(flag, pairs)
     sol = dataclasses.asdict(solver)
+    for key, default in _LATER_SOLVER_DEFAULTS.items():
+        if sol.get(key) == default:
+            del sol[key]
     for a in spec.axes:
         t = a.target
         if t[0] == "flag":
