@@ -71,7 +71,7 @@ from piezoflag.integrate._compiled.accel import (
     NSEC,
     extrapolation_weights,
 )
-from piezoflag.integrate._compiled.cycles import MAX_PERIOD
+from piezoflag.integrate._compiled.cycles import MAX_PERIOD, MIN_REVERSALS
 from piezoflag.integrate.solution import EVENT_CLOSE_END, EVENT_JUMP, Solution, Status
 from piezoflag.integrate.timestep import default_time_step
 from piezoflag.model.system import FlagSystem
@@ -396,6 +396,14 @@ class _Cycles:
         pe = float(np.sum(c1[h] - c0[h]) / (c1[0] - c0[0]))
         return float(c1[1] - c1[2]), pe
 
+    def _reversals(self, k: int, n: int) -> int:
+        """Sign reversals of A_i − A_{i−1} over the cycles (k − n, k] (the
+        kernel's ``_reversals``: a monotone approach is never stationary)."""
+        amp = np.array([r[1] - r[2] for r in self.rows[k - n : k + 1]])
+        d = np.diff(amp)
+        d = d[d != 0.0]
+        return int(np.count_nonzero(np.diff(np.sign(d))))
+
     def record(self, tc: float, xc: FloatArray, n_switch: FloatArray) -> bool:
         """Append a cycle row, update saturation and decay; True if decayed."""
         opts = self.opts
@@ -434,7 +442,10 @@ class _Cycles:
         if self.period_m == 0 and win > 0 and nc - 2 * win >= max(self.jump_row + 1, 1):
             s1 = np.array([self._stats(nc - i) for i in range(win)]).sum(axis=0)
             s0 = np.array([self._stats(nc - win - i) for i in range(win)]).sum(axis=0)
-            if _close(s1[0], s0[0], s1[1], s0[1], opts.stationary_tol):
+            if (
+                _close(s1[0], s0[0], s1[1], s0[1], opts.stationary_tol)
+                and self._reversals(nc, 2 * win - 1) >= MIN_REVERSALS
+            ):
                 self.stationary = True
         return decayed
 

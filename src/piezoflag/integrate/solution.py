@@ -49,10 +49,9 @@ class Status(enum.Enum):
     DECAYED = "the oscillation decayed: the flag is linearly stable at these parameters"
     STATIONARY = (
         "no periodic cycle (quasi-periodic or chaotic), but the cycle statistics are "
-        "stationary; metrics are averages over the last 2 x stationary_window cycles; "
-        "a slow monotone approach to a periodic cycle (a Floquet multiplier near 1, "
-        "e.g. just above the flutter threshold) is reported so too: `piezoflag "
-        "orbit` tells them apart (docs/orbits.md section 5.4)"
+        "stationary and fluctuate; metrics are averages over the last "
+        "2 x stationary_window cycles; `piezoflag orbit` tells whether a periodic "
+        "orbit lies nearby (docs/orbits.md section 5.4)"
     )
     NEWTON_FAILED = (
         "numerical failure, not physics: the implicit step's Newton iteration of "

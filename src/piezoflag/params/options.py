@@ -47,7 +47,9 @@ class SolverOptions:
         A run with no periodic cycle is declared statistically stationary when
         the mean A and P_e over the last ``stationary_window`` cycles and the
         window before agree to ``stationary_tol`` (defaults 2e-3 and 30; a
-        window of 0 disables the test).
+        window of 0 disables the test) and A's cycle-to-cycle change reversed
+        sign at least twice over them (a monotone approach to a cycle is not
+        stationary: docs/orbits.md §5.4).
     average_cycles
         Number of final whole cycles over which metrics are averaged.
     perturbation

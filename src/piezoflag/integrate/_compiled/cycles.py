@@ -6,7 +6,9 @@ interpolated at the crossing and the switch counts per pair. The run has
 saturated when cycle k repeats cycle k − m in A and P_e for
 ``sat_cycles``·m cycles (m = 1 … MAX_PERIOD: period-m cycles occur at strong
 SSHI coupling); it is statistically stationary when the mean A and P_e over
-two successive windows agree; it has decayed when A fell below 1e-4 of the
+two successive windows agree and A is not a monotone approach (its
+cycle-to-cycle change reverses sign at least ``MIN_REVERSALS`` times over the
+two windows: docs/orbits.md §5.4); it has decayed when A fell below 1e-4 of the
 first cycle's (docs/model.md §6.5). A full table drops its older half, so
 its size is bounded whatever t_max (:mod:`piezoflag.integrate.limits`).
 """
@@ -32,6 +34,7 @@ __all__ = [
     "CYC_YMAX",
     "CYC_YMIN",
     "MAX_PERIOD",
+    "MIN_REVERSALS",
     "cycle_record",
     "cycle_step",
     "new_cycle_state",
@@ -109,6 +112,29 @@ def _windows_match(
     return okA and okP
 
 
+#: Sign reversals of A's cycle-to-cycle change over the two stationarity
+#: windows below which the run is a monotone approach to a cycle, not a
+#: stationary regime (docs/orbits.md §5.4): a slow geometric approach with a
+#: multiplier μ > 0.944 has equal window means to 2e-3 before its cycles agree
+#: to 1e-5; its changes never reverse. A quasi-periodic, chaotic or long-period
+#: regime reverses them every few cycles.
+MIN_REVERSALS = 2
+
+
+@jit
+def _reversals(cyc: Any, k: int, n: int) -> int:  # pragma: no cover - compiled
+    """Sign reversals of A_i − A_{i−1} over the cycles (k − n, k]."""
+    count = 0
+    prev = 0.0
+    for i in range(k - n + 1, k + 1):
+        d = (cyc[i, 1] - cyc[i, 2]) - (cyc[i - 1, 1] - cyc[i - 1, 2])
+        if d != 0.0:
+            if prev != 0.0 and (d > 0.0) != (prev > 0.0):
+                count += 1
+            prev = d
+    return count
+
+
 @jit
 def _tests(
     cyc: Any, n_cyc: int, npair: int, cs: Any, opts: Any
@@ -136,7 +162,9 @@ def _tests(
     # statistically stationary (quasi-periodic or chaotic)
     win = opts.stat_window
     if cs[CS_PERIOD] == 0.0 and win > 0 and n_cyc - 2 * win >= max(first, 1.0):
-        if _windows_match(cyc, n_cyc, win, npair, opts.stat_tol):
+        if _windows_match(cyc, n_cyc, win, npair, opts.stat_tol) and (
+            _reversals(cyc, n_cyc, 2 * win - 1) >= MIN_REVERSALS
+        ):
             cs[CS_STATIONARY] = 1.0
 
 
