@@ -14,6 +14,7 @@ from numpy.typing import NDArray
 
 from piezoflag.circuits.switching import new_state
 from piezoflag.integrate import limits
+from piezoflag.integrate._compiled import aot
 from piezoflag.integrate._compiled.cycles import (
     CS_DROPPED,
     CS_PERIOD,
@@ -27,11 +28,11 @@ from piezoflag.integrate._compiled.loop import (
     integrate,
 )
 from piezoflag.integrate.solution import STATUS_FROM_CODE, Solution
-from piezoflag.integrate.watch import run_watched
+from piezoflag.integrate.watch import run_watched, watched
 from piezoflag.model.system import FlagSystem
 from piezoflag.params.options import CycleOptions, SolverOptions, StepOptions
 
-__all__ = ["loop_solution", "new_buffers", "simulate_rk4"]
+__all__ = ["loop_arguments", "loop_solution", "new_buffers", "simulate_rk4"]
 
 
 def new_buffers(
@@ -91,18 +92,19 @@ def loop_solution(
     )
 
 
-def simulate_rk4(
+def loop_arguments(
     system: FlagSystem,
     step: StepOptions,
     cycle: CycleOptions,
     x0: NDArray[np.float64],
-) -> Solution:
-    """Integrate with the compiled fixed-step RK4 loop (``dt`` already resolved)."""
+) -> tuple[Any, ...]:
+    """The compiled loop's arguments (x0, t0, model, options, fresh output
+    buffers, run state), ``dt`` already resolved; ``[4]`` and ``[5]`` are the
+    buffers and run state :func:`loop_solution` reads."""
     assert step.dt is not None  # resolved by simulate()
-    dt = float(step.dt)
     out, st = new_buffers(system.layout, step, cycle)
     opts = LoopOptions(
-        dt=dt,
+        dt=float(step.dt),
         t_max=float(cycle.t_max),
         t_min=float(cycle.t_min),
         stride=int(step.record_stride),
@@ -114,8 +116,25 @@ def simulate_rk4(
         accel=1.0 if cycle.extrapolate else 0.0,
     )
     x = np.asarray(x0, dtype=np.float64)
-    model = system.kernel_model()
+    return x, 0.0, system.kernel_model(), opts, out, st
+
+
+def simulate_rk4(
+    system: FlagSystem,
+    step: StepOptions,
+    cycle: CycleOptions,
+    x0: NDArray[np.float64],
+) -> Solution:
+    """Integrate with the compiled fixed-step RK4 loop (``dt`` already resolved).
+
+    The loop compiled ahead of time (:mod:`piezoflag.integrate._compiled.aot`,
+    the same function, equal to the bit) runs it when it is installed, fresh
+    and nothing watches the run (its call holds the GIL); else the JIT.
+    """
+    args = loop_arguments(system, step, cycle, x0)
+    kernel = None if watched() else aot.loop_for(args)
+    loop = integrate if kernel is None else kernel
     result = run_watched(  # a progress bar may watch it (integrate.watch)
-        lambda: integrate(x, 0.0, model, opts, out, st), out.rec_t, opts.t_max
+        lambda: loop(*args), args[4].rec_t, args[3].t_max
     )
-    return loop_solution(system, step, cycle, out, st, result)
+    return loop_solution(system, step, cycle, args[4], args[5], result)

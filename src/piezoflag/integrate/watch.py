@@ -20,7 +20,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["POLL_S", "Watcher", "run_watched", "watching"]
+__all__ = ["POLL_S", "Watcher", "run_watched", "watched", "watching"]
 
 #: A watcher: called with (simulated time reached, t_max).
 Watcher = Callable[[float, float], None]
@@ -51,6 +51,12 @@ def watching(watcher: Watcher | None) -> Iterator[None]:
         yield
     finally:
         _WATCHER.reset(token)
+
+
+def watched() -> bool:
+    """Whether a watcher is attached in this context (a loop then runs in a
+    worker thread, so it must release the GIL)."""
+    return _WATCHER.get() is not None
 
 
 def run_watched(call: Callable[[], Any], rec_t: np.ndarray, t_max: float) -> Any:
