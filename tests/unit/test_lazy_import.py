@@ -3,11 +3,15 @@
 * ``import piezoflag`` loads none of the heavy libraries, nor the SciPy
   submodules that only some commands need (``scipy.optimize``, ``integrate``,
   ``interpolate``): the sweep, store, figure and optimisation names resolve
-  on first use (PEP 562 ``__getattr__``);
+  on first use (PEP 562 ``__getattr__``); nor numba, nor SciPy at all: the
+  compiled kernels hand themselves to numba on their first call
+  (:mod:`piezoflag._jit`), and numba's start-up is what loads
+  ``scipy.linalg`` (the run on the ahead-of-time loop, which never calls
+  numba, is checked in ``tests/unit/integrate/test_aot.py``);
 * ``piezoflag run`` imports the module of its own subcommand only (the parser
   of :func:`piezoflag.cli.build_parser` given the ``argv``), and building its
-  flag system loads no SciPy submodule either (the clamped-free roots are
-  found without ``scipy.optimize``);
+  flag system and its kernel model loads no SciPy and no numba either (the
+  clamped-free roots are found without ``scipy.optimize``);
 * that parser is the full parser restricted to the subcommand: for every
   subcommand, the same help text (so the same options, defaults and
   hidden aliases).
@@ -41,6 +45,9 @@ HEAVY = (
     "scipy.optimize",
     "scipy.integrate",
     "scipy.interpolate",
+    "scipy.linalg",
+    "numba",
+    "llvmlite",
 )
 
 _PROBE = f"""
@@ -56,7 +63,7 @@ from piezoflag.model.registry import build_system
 argv = ["run", "--json", "--n-modes", "4"]
 args = build_parser(argv).parse_args(argv)
 case = case_from_args(args)
-build_system(case.flag, case.pairs)
+build_system(case.flag, case.pairs).kernel_model()
 commands = sorted(
     m for m in sys.modules if m.startswith("piezoflag.cli.") and m.endswith("_cmd")
 )
@@ -75,7 +82,8 @@ def loaded() -> dict[str, Any]:
 
 
 def test_import_loads_no_heavy_module(loaded: dict[str, Any]) -> None:
-    """``import piezoflag``: numpy, scipy (not its optimisers) and numba only."""
+    """``import piezoflag``: numpy only of the heavy libraries (no numba, no
+    SciPy submodule)."""
     assert loaded["import"] == []
 
 
@@ -109,3 +117,18 @@ def test_one_command_parser_is_the_full_one() -> None:
     # help, a version request or an unknown command: the full parser
     for argv in (["--help"], ["--version"], ["no-such-command"], []):
         assert set(subcommands(build_parser(argv))) == set(full)
+
+
+def test_kernels_become_their_dispatchers() -> None:
+    """A compiled kernel called from Python gives its result (cubic Hermite of
+    f(t) = t at the midpoint: value 0.5, slope 1, exact in binary), and then
+    its module names the numba dispatcher itself (:mod:`piezoflag._jit`)."""
+    from numba.core.dispatcher import Dispatcher
+
+    from piezoflag._jit import compiled, numba_loaded
+    from piezoflag.integrate._compiled import hermite as mod
+
+    assert mod.hermite(1.0, 0.0, 1.0, 1.0, 1.0, 0.5) == (0.5, 1.0)
+    assert numba_loaded()
+    assert isinstance(mod.hermite, Dispatcher)
+    assert compiled(mod.hermite) is mod.hermite

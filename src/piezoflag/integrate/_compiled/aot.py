@@ -30,6 +30,7 @@ import platform
 import shutil
 import sys
 import tempfile
+import warnings
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
@@ -280,7 +281,10 @@ def build(
         If the module differs from the JIT on a sample (nothing installed).
     """
     from numba import typeof
-    from numba.pycc import CC
+
+    with warnings.catch_warnings():  # pending deprecation: still the only AOT
+        warnings.simplefilter("ignore")
+        from numba.pycc import CC
 
     from piezoflag._jit import compiled
     from piezoflag.integrate._compiled import loop
