@@ -16,15 +16,19 @@ numba_floor    one trivial cached ``@njit`` function loaded and called: the
                numba target initialises on the first call, and imports
                ``scipy.linalg`` for its BLAS bindings)
 import         ``import piezoflag``
-run_json       ``piezoflag run --json`` (the console script)
+run_json_jit   ``piezoflag run --json`` (the console script) on the JIT
+               (``PIEZOFLAG_AOT=0``)
+run_json       ``piezoflag run --json`` on the loop compiled ahead of time
+               (``piezoflag compile``, run first if the module is not fresh;
+               its build is not timed)
 ============== ==============================================================
 
-A last child runs ``run --json`` in-process and reports its stages
-(``time.process_time``), the heavy modules it loaded, and the numba
-dispatchers it called with their cache hits and misses (a miss is a
-recompilation). The stdout of every ``run --json`` repeat is hashed: they
-must agree (``identical``), and with ``--reference FILE`` agree with FILE
-bit for bit.
+A last child runs ``run --json`` in-process (as ``run_json``) and reports its
+stages (``time.process_time``), the heavy modules it loaded, whether it
+imported numba and, if it did, the numba dispatchers it called with their
+cache hits and misses (a miss is a recompilation). The stdout of every
+``run --json`` repeat, JIT and ahead of time, is hashed: they must agree
+(``identical``), and with ``--reference FILE`` agree with FILE bit for bit.
 
 Run ``python benchmarks/startup.py`` (``--repeats 5``, ``--json OUT``);
 :func:`main` returns the numbers as a dict for the benchmark suite.
@@ -65,6 +69,8 @@ HEAVY = (
     "scipy.optimize",
     "scipy.integrate",
     "scipy.interpolate",
+    "scipy.linalg",
+    "numba",
 )
 
 _FLOOR_MODULE = """\
@@ -89,8 +95,6 @@ _BREAKDOWN = textwrap.dedent(
         t0 = t
     import numpy
     lap("import numpy")
-    import numba
-    lap("import numba")
     import piezoflag
     lap("import piezoflag (own modules)")
     from piezoflag.cli import build_parser
@@ -101,24 +105,23 @@ _BREAKDOWN = textwrap.dedent(
         parser = build_parser()
     args = parser.parse_args(argv)
     lap("CLI parser (run only)")
-    from numba.core.registry import cpu_target
-    cpu_target.target_context.refresh()
-    lap("numba target initialisation")
     with contextlib.redirect_stdout(io.StringIO()):
         code = args.func(args)
-    lap("run: system, cached kernel load, integration, analysis")
-    from numba.core.dispatcher import Dispatcher
-    import gc
+    lap("run: system, loop (ahead of time, or JIT load), integration, analysis")
     used = []
-    for d in gc.get_objects():
-        if isinstance(d, Dispatcher) and (d.stats.cache_hits or d.stats.cache_misses):
-            used.append({
-                "function": d.py_func.__module__ + "." + d.py_func.__qualname__,
-                "cache_hits": sum(d.stats.cache_hits.values()),
-                "cache_misses": sum(d.stats.cache_misses.values()),
-            })
+    if "numba" in sys.modules:
+        from numba.core.dispatcher import Dispatcher
+        import gc
+        for d in gc.get_objects():
+            if isinstance(d, Dispatcher) and (d.stats.cache_hits or d.stats.cache_misses):
+                used.append({
+                    "function": d.py_func.__module__ + "." + d.py_func.__qualname__,
+                    "cache_hits": sum(d.stats.cache_hits.values()),
+                    "cache_misses": sum(d.stats.cache_misses.values()),
+                })
     heavy = [m for m in HEAVY if m in sys.modules]
     print(json.dumps({"stages_cpu_s": stages, "exit_code": code,
+                      "numba_imported": "numba" in sys.modules,
                       "dispatchers_called": used, "heavy_modules_loaded": heavy,
                       "modules_loaded": len(sys.modules)}))
     """
@@ -142,10 +145,11 @@ _LAUNCHER = textwrap.dedent(
     """\
     import hashlib, json, os, subprocess, sys, tempfile, time
     job = json.loads(sys.stdin.read())
-    def measure(cmd):
+    def measure(case):
+        cmd, extra = case
         with tempfile.TemporaryFile() as out, tempfile.TemporaryFile() as err:
             t0 = time.perf_counter()
-            proc = subprocess.Popen(cmd, stdout=out, stderr=err, env=job["env"])
+            proc = subprocess.Popen(cmd, stdout=out, stderr=err, env=dict(job["env"], **extra))
             _pid, status, usage = os.wait4(proc.pid, 0)
             wall = time.perf_counter() - t0
             proc.returncode = os.waitstatus_to_exitcode(status)
@@ -168,18 +172,41 @@ _LAUNCHER = textwrap.dedent(
 )
 
 
-def _commands(floor_dir: str) -> dict[str, list[str]]:
+def _commands(floor_dir: str) -> dict[str, tuple[list[str], dict[str, str]]]:
+    """Each case's command line and the environment it adds."""
     py = sys.executable
     script = shutil.which("piezoflag", path=os.path.dirname(py))
     run = [script] if script else [py, "-m", "piezoflag"]
     floor = f"import sys; sys.path.insert(0, {floor_dir!r}); import floor_mod; floor_mod.f(1.0)"
     return {
-        "python": [py, "-c", "pass"],
-        "numpy_numba": [py, "-c", "import numpy, numba"],
-        "numba_floor": [py, "-c", floor],
-        "import": [py, "-c", "import piezoflag"],
-        "run_json": [*run, "run", "--json"],
+        "python": ([py, "-c", "pass"], {}),
+        "numpy_numba": ([py, "-c", "import numpy, numba"], {}),
+        "numba_floor": ([py, "-c", floor], {}),
+        "import": ([py, "-c", "import piezoflag"], {}),
+        "run_json_jit": ([*run, "run", "--json"], {"PIEZOFLAG_AOT": "0"}),
+        "run_json": ([*run, "run", "--json"], {}),
     }
+
+
+def _ensure_compiled(env: dict[str, str]) -> dict[str, Any]:
+    """``piezoflag compile`` unless the ahead-of-time module is fresh (not timed
+    with the cases: it is the once-per-environment build)."""
+    from piezoflag.integrate._compiled import aot
+
+    state, _manifest = aot.status()
+    report: dict[str, Any] = {"status_before": state, "directory": str(aot.cache_dir())}
+    if state in ("missing", "stale"):
+        r = subprocess.run(
+            [sys.executable, "-m", "piezoflag", "compile", "--json"],
+            env=env,
+            capture_output=True,
+            text=True,
+            check=False,
+        )
+        report["compile"] = (
+            json.loads(r.stdout) if r.returncode == 0 else {"error": r.stderr[-2000:]}
+        )
+    return report
 
 
 def _summary(samples: list[dict[str, Any]]) -> dict[str, Any]:
@@ -218,6 +245,7 @@ def main(repeats: int = 5, reference: str | None = None) -> dict[str, Any]:
     from piezoflag import __version__
 
     env, pyc_note = _env()
+    compiled = _ensure_compiled(env)
     with tempfile.TemporaryDirectory() as floor_dir:
         Path(floor_dir, "floor_mod.py").write_text(_FLOOR_MODULE, encoding="utf-8")
         cmds = _commands(floor_dir)
@@ -236,18 +264,22 @@ def main(repeats: int = 5, reference: str | None = None) -> dict[str, Any]:
         sample = json.loads(line)
         samples[sample["case"]].append(sample)
     cases = {k: _summary(v) for k, v in samples.items()}
-    digests = sorted({s["sha256"] for s in samples["run_json"]})
+    runs = samples["run_json"] + samples["run_json_jit"]
+    digests = sorted({s["sha256"] for s in runs})
     run_out = samples["run_json"][-1]["stdout"]
     same_as_reference = None
     if reference is not None:
         same_as_reference = Path(reference).read_text(encoding="utf-8") == run_out
     run, imp, ref = cases["run_json"], cases["import"], cases["numpy_numba"]
+    jit = cases["run_json_jit"]
     floor = cases["numba_floor"]
     ratios = {
         "import_over_numpy_numba_wall": imp["wall_best_s"] / ref["wall_best_s"],
         "import_over_numpy_numba_cpu": imp["cpu_best_s"] / ref["cpu_best_s"],
         "run_over_numba_floor_wall": run["wall_best_s"] / floor["wall_best_s"],
         "run_over_numba_floor_cpu": run["cpu_best_s"] / floor["cpu_best_s"],
+        "run_over_run_jit_wall": run["wall_best_s"] / jit["wall_best_s"],
+        "run_over_run_jit_cpu": run["cpu_best_s"] / jit["cpu_best_s"],
     }
     targets = [
         {
@@ -280,6 +312,7 @@ def main(repeats: int = 5, reference: str | None = None) -> dict[str, Any]:
         "numba_cache_dir": os.environ.get("NUMBA_CACHE_DIR", "(source __pycache__)"),
         "pyc": pyc_note,
         "repeats": repeats,
+        "aot": compiled,
         "load_average_before": load_before,
         "load_average_after": load_after,
         "cases": cases,
@@ -300,6 +333,12 @@ def _print(r: dict[str, Any]) -> None:
     print(
         f"piezoflag {r['piezoflag_version']}, Python {r['python']}, {r['machine']}; {r['pyc']}; load average {lb[0]:.2f} -> {la[0]:.2f}"
     )
+    a = r["aot"]
+    built = a.get("compile")
+    print(
+        f"ahead-of-time loop in {a['directory']}: {a['status_before']}"
+        + (f"; compiled first: {built}" if built else "")
+    )
     print(f"{'case':14s} {'wall best':>10s} {'cpu best':>9s} {'peak RSS':>9s}")
     for name, c in r["cases"].items():
         print(
@@ -315,7 +354,7 @@ def _print(r: dict[str, Any]) -> None:
             f"  numba: {d['function']}: {d['cache_hits']} cache hit(s), {d['cache_misses']} miss(es)"
         )
     print(
-        f"  heavy modules loaded by run: {b.get('heavy_modules_loaded', b.get('error'))}"
+        f"  heavy modules loaded by run: {b.get('heavy_modules_loaded', b.get('error'))}; numba imported: {b.get('numba_imported')}"
     )
     j = r["run_json"]
     print(

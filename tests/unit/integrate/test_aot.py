@@ -55,9 +55,14 @@ def _args(t_max: float = 10.0) -> tuple[Any, ...]:
 
 @pytest.fixture(scope="module")
 def aot_dir(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    """A directory holding a freshly built module (checked on one short run)."""
+    """A directory holding a module built by ``piezoflag compile`` (checked by
+    it on a short standard and a short SSHI run, N = 2)."""
     where = tmp_path_factory.mktemp("aot")
-    aot.build([_args], where)
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out):
+        code = main(["compile", "--dir", str(where), "--n-modes", "2", "--json"])
+    assert code == 0
+    assert Path(json.loads(out.getvalue())["file"]).parent == where
     return where
 
 
@@ -94,6 +99,10 @@ def test_fresh_module_is_used_for_its_types_only(
     monkeypatch.setenv(aot.AOT_DIR_ENV, str(aot_dir))
     monkeypatch.delenv(aot.AOT_ENV, raising=False)
     assert aot.status(aot_dir)[0] == "fresh"
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out):
+        main(["compile", "--status", "--json", "--dir", str(aot_dir)])
+    assert json.loads(out.getvalue())["status"] == "fresh"
     args = _args()
     assert aot.loop_for(args) is not None
     frozen = args[2].phi.copy()

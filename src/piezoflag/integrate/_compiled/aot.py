@@ -19,7 +19,6 @@ a new callee module is covered once the file importing it changes).
 
 from __future__ import annotations
 
-import ast
 import functools
 import hashlib
 import importlib.machinery
@@ -27,10 +26,7 @@ import importlib.util
 import json
 import os
 import platform
-import shutil
 import sys
-import tempfile
-import warnings
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
@@ -88,6 +84,8 @@ def _module_file(name: str) -> Path | None:
 def _imports(path: Path) -> set[str]:
     """The ``piezoflag`` modules a source file imports (``from a import b``
     gives ``a``, and ``a.b`` when that is a module)."""
+    import ast  # build time only: a run reads the manifest's list
+
     names: set[str] = set()
     for node in ast.walk(ast.parse(path.read_bytes())):
         if isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
@@ -248,7 +246,9 @@ def _same(a: Any, b: Any) -> bool:
     """Equal to the bit (arrays by their bytes, tuples item by item)."""
     if isinstance(a, np.ndarray) or isinstance(b, np.ndarray):
         a, b = np.asarray(a), np.asarray(b)
-        return a.dtype == b.dtype and a.shape == b.shape and a.tobytes() == b.tobytes()
+        return bool(
+            a.dtype == b.dtype and a.shape == b.shape and a.tobytes() == b.tobytes()
+        )
     if isinstance(a, tuple):
         return len(a) == len(b) and all(_same(x, y) for x, y in zip(a, b, strict=True))
     return bool(np.asarray(a).tobytes() == np.asarray(b).tobytes())
@@ -280,11 +280,15 @@ def build(
     RuntimeError
         If the module differs from the JIT on a sample (nothing installed).
     """
-    from numba import typeof
+    import shutil
+    import tempfile
+    import warnings
 
+    # numba.typeof and numba.pycc carry no annotations
+    typeof: Any = importlib.import_module("numba").typeof
     with warnings.catch_warnings():  # pending deprecation: still the only AOT
         warnings.simplefilter("ignore")
-        from numba.pycc import CC
+        pycc: Any = importlib.import_module("numba.pycc")
 
     from piezoflag._jit import compiled
     from piezoflag.integrate._compiled import loop
@@ -299,7 +303,7 @@ def build(
     key = fingerprint(modules)
     name = f"_piezoflag_loop_{key[:16]}"
     with tempfile.TemporaryDirectory(prefix="piezoflag-aot-") as tmp:
-        cc = CC(name)
+        cc = pycc.CC(name)
         cc.output_dir = tmp
         cc.target_cpu = "host"  # the JIT's target: same instructions, same bits
         cc.export(_EXPORT, signature)(jit_loop.py_func)
