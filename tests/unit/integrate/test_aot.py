@@ -56,39 +56,42 @@ def _args(t_max: float = 10.0) -> tuple[Any, ...]:
 @pytest.fixture(scope="module")
 def aot_dir(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """A directory holding a module built by ``piezoflag compile`` (checked by
-    it on a short standard and a short SSHI run, N = 2)."""
+    it against the JIT on a short standard and a short SSHI run, N = 2)."""
     where = tmp_path_factory.mktemp("aot")
-    out = io.StringIO()
-    with contextlib.redirect_stdout(out):
-        code = main(["compile", "--dir", str(where), "--n-modes", "2", "--json"])
-    assert code == 0
-    assert Path(json.loads(out.getvalue())["file"]).parent == where
+    # a fresh process, as the JIT reference of the check (see _probe)
+    argv = ["compile", "--dir", str(where), "--n-modes", "2", "--json"]
+    r = subprocess.run(
+        [sys.executable, "-m", "piezoflag", *argv], capture_output=True, text=True
+    )
+    assert r.returncode == 0, r.stderr
+    assert Path(json.loads(r.stdout)["file"]).parent == where
     return where
 
 
-def _jit_stdout(monkeypatch: pytest.MonkeyPatch) -> str:
-    monkeypatch.setenv(aot.AOT_ENV, "0")
-    out = io.StringIO()
-    with contextlib.redirect_stdout(out):
-        main(ARGV)
-    return out.getvalue()
-
-
-def test_aot_run_equals_jit_and_loads_no_numba(
-    aot_dir: Path, monkeypatch: pytest.MonkeyPatch
-) -> None:
-    """The whole ``run --json`` output, byte for byte, from a process that
-    imports neither numba nor SciPy."""
-    env = dict(os.environ, **{aot.AOT_DIR_ENV: str(aot_dir)})
-    env.pop(aot.AOT_ENV, None)
+def _probe(env: dict[str, str]) -> dict[str, Any]:
+    """``run`` in a fresh interpreter: its stdout and the compiled libraries
+    it loaded. Both runs are fresh processes: within one process the JIT's
+    bits can depend on which kernels were called from Python before (see
+    docs/speed.md §4), so an in-process run is no reference."""
     r = subprocess.run(
         [sys.executable, "-c", _PROBE], env=env, capture_output=True, text=True
     )
     assert r.returncode == 0, r.stderr
-    probe = json.loads(r.stdout.strip().splitlines()[-1])
-    assert probe["loaded"] == []
-    assert probe["stdout"] == _jit_stdout(monkeypatch)
-    assert json.loads(probe["stdout"])["status"] == "SATURATED"
+    result: dict[str, Any] = json.loads(r.stdout.strip().splitlines()[-1])
+    return result
+
+
+def test_aot_run_equals_jit_and_loads_no_numba(aot_dir: Path) -> None:
+    """The whole ``run --json`` output, byte for byte, from a process that
+    imports neither numba nor SciPy."""
+    env = dict(os.environ, **{aot.AOT_DIR_ENV: str(aot_dir)})
+    env.pop(aot.AOT_ENV, None)
+    ahead = _probe(env)
+    jit = _probe(dict(env, **{aot.AOT_ENV: "0"}))
+    assert ahead["loaded"] == []
+    assert "numba" in jit["loaded"]
+    assert ahead["stdout"] == jit["stdout"]
+    assert json.loads(ahead["stdout"])["status"] == "SATURATED"
 
 
 def test_fresh_module_is_used_for_its_types_only(
