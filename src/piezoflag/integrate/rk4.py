@@ -7,6 +7,7 @@ module sizes its output buffers (bounded whatever t_max/dt,
 
 from __future__ import annotations
 
+import threading
 from typing import Any
 
 import numpy as np
@@ -128,11 +129,14 @@ def simulate_rk4(
     """Integrate with the compiled fixed-step RK4 loop (``dt`` already resolved).
 
     The loop compiled ahead of time (:mod:`piezoflag.integrate._compiled.aot`,
-    the same function, equal to the bit) runs it when it is installed, fresh
-    and nothing watches the run (its call holds the GIL); else the JIT.
+    the same function, equal to the bit) runs it when it is installed and
+    fresh, nothing watches the run and it is called from the main thread (its
+    call holds the GIL: a progress bar, or threads running loops side by side,
+    need the JIT's ``nogil`` loop); else the JIT.
     """
     args = loop_arguments(system, step, cycle, x0)
-    kernel = None if watched() else aot.loop_for(args)
+    free = not watched() and threading.current_thread() is threading.main_thread()
+    kernel = aot.loop_for(args) if free else None
     loop = integrate if kernel is None else kernel
     result = run_watched(  # a progress bar may watch it (integrate.watch)
         lambda: loop(*args), args[4].rec_t, args[3].t_max

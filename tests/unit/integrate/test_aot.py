@@ -4,7 +4,8 @@ item 4): :mod:`piezoflag.integrate._compiled.aot`.
 * ``piezoflag run --json`` on the installed module prints the JIT's output
   byte for byte (tolerance: none, the module compiles the same function for
   the same CPU) and imports neither numba nor SciPy;
-* a missing, stale, disabled or other-typed module is not used (the JIT runs).
+* a missing, stale, disabled or other-typed module is not used (the JIT runs),
+  nor is it in another thread or under a progress watcher.
 
 One module is built for the whole file (about 15-40 s: numba.pycc and gcc).
 """
@@ -18,6 +19,7 @@ import json
 import os
 import subprocess
 import sys
+import threading
 from pathlib import Path
 from typing import Any
 
@@ -28,6 +30,8 @@ from piezoflag.cli import main
 from piezoflag.cli._common import DEFAULT_CASE
 from piezoflag.integrate._compiled import aot
 from piezoflag.integrate.rk4 import loop_arguments
+from piezoflag.integrate.simulate import simulate
+from piezoflag.integrate.watch import watching
 from piezoflag.model.system import FlagSystem
 from piezoflag.params.options import SolverOptions
 
@@ -154,3 +158,32 @@ def test_fingerprint_covers_the_loop_sources() -> None:
     ):
         assert name in modules
     assert aot.fingerprint(modules) != aot.fingerprint(modules[:-1])
+
+
+def test_threads_and_watched_runs_use_the_jit(
+    aot_dir: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """The AOT call holds the GIL: a run in another thread or under a progress
+    watcher keeps the JIT's ``nogil`` loop; only the main thread's plain run
+    asks for the module."""
+    monkeypatch.setenv(aot.AOT_DIR_ENV, str(aot_dir))
+    monkeypatch.delenv(aot.AOT_ENV, raising=False)
+    asked: list[str] = []
+    real = aot.loop_for
+
+    def spy(args: tuple[Any, ...]) -> Any:
+        asked.append(threading.current_thread().name)
+        return real(args)
+
+    monkeypatch.setattr(aot, "loop_for", spy)
+    system = FlagSystem(dataclasses.replace(DEFAULT_CASE.flag, n_modes=2))
+    opts = SolverOptions(t_max=5.0, t_min=1.0, dt=0.02)
+    plain = simulate(system, opts)
+    box: dict[str, Any] = {}
+    worker = threading.Thread(target=lambda: box.update(sol=simulate(system, opts)))
+    worker.start()
+    worker.join()
+    with watching(lambda t, t_max: None):
+        seen = simulate(system, opts)
+    assert asked == [threading.main_thread().name]
+    assert plain.status.name == box["sol"].status.name == seen.status.name == "T_MAX"
