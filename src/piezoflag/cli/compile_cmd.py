@@ -44,7 +44,8 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     p.add_argument(
         "--status",
         action="store_true",
-        help="compile nothing: say whether the module is fresh, missing or stale",
+        help="compile nothing: say whether the module is fresh, missing, stale or "
+        "disabled (exit status 0 if fresh, else 1)",
     )
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=run)
@@ -78,7 +79,7 @@ def run(args: argparse.Namespace) -> int:
             print_json(d)
         else:
             print(f"ahead-of-time loop in {where}: {state}")
-        return 0
+        return 0 if state == "fresh" else 1
     # the case, and the same with the other of a plain and a switched circuit
     other = "standard" if args.circuit == "sshi" else "sshi"
     twin = argparse.Namespace(**{**vars(args), "circuit": other})

@@ -143,6 +143,10 @@ def test_stale_or_missing_module_falls_back(
     monkeypatch.setenv(aot.AOT_DIR_ENV, str(empty))
     assert aot.status(empty)[0] == "missing"
     assert aot.loop_for(_args()) is None
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out):
+        code = main(["compile", "--status", "--dir", str(stale)])
+    assert (code, out.getvalue().split()[-1]) == (1, "stale")
 
 
 def test_fingerprint_covers_the_loop_sources() -> None:
