@@ -20,6 +20,7 @@ from piezoflag.integrate._compiled.cycles import (
     new_cycle_state,
 )
 from piezoflag.integrate._compiled.events import new_pair_state
+from piezoflag.integrate._compiled.lawson import new_lawson
 from piezoflag.integrate._compiled.loop import (
     LoopOptions,
     Records,
@@ -28,10 +29,23 @@ from piezoflag.integrate._compiled.loop import (
 )
 from piezoflag.integrate.solution import STATUS_FROM_CODE, Solution
 from piezoflag.integrate.watch import run_watched
+from piezoflag.model.stability import linear_system
 from piezoflag.model.system import FlagSystem
 from piezoflag.params.options import CycleOptions, SolverOptions, StepOptions
 
-__all__ = ["loop_solution", "new_buffers", "simulate_rk4"]
+__all__ = ["linear_block", "loop_solution", "new_buffers", "simulate_rk4"]
+
+
+def linear_block(system: FlagSystem, scheme: str) -> NDArray[np.float64]:
+    """The linear part that the step takes exactly: for ``scheme="lawson"``
+    the structural block of :func:`~piezoflag.model.stability.linear_system`
+    without the circuits, (q, q̇)' = [[0, I], [−K/m, −C_d/m]] (q, q̇)
+    (docs/speed.md §4); an empty (0, 0) block for the plain RK4 step."""
+    if scheme != "lawson":
+        return np.zeros((0, 0))
+    n = system.flag.n_modes
+    a, _ = linear_system(system.flag, (), system.basis)
+    return np.ascontiguousarray(a[: 2 * n, : 2 * n])
 
 
 def new_buffers(
@@ -112,6 +126,7 @@ def simulate_rk4(
         stat_tol=float(cycle.stationary_tol),
         stat_window=int(cycle.stationary_window),
         accel=1.0 if cycle.extrapolate else 0.0,
+        lin=new_lawson(linear_block(system, step.scheme), system.n_state),
     )
     x = np.asarray(x0, dtype=np.float64)
     model = system.kernel_model()

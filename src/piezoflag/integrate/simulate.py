@@ -90,6 +90,11 @@ def _simulate_full(
             f"{opts.backend!r}): its NumPy reference is the residual "
             "ExactFlagSystem.structural_residual, checked against the kernel."
         )
+    if opts.scheme != "rk4":
+        raise ValueError(
+            f"scheme must be 'rk4' for the full model (got scheme="
+            f"{opts.scheme!r}): its BDF2 loop has no Lawson step."
+        )
     x = _checked_x0(system, opts, x0)
     step = opts.step
     if step.dt is None:
@@ -164,7 +169,7 @@ def simulate(
     x0 = _checked_x0(system, opts, x0)
     step, cycle = opts.step, opts.cycle
     fastest = stability_limit(system)
-    auto_dt = default_time_step(system, fastest)
+    auto_dt = default_time_step(system, fastest, step.scheme)
     auto = step.dt is None
     if auto:
         step = dataclasses.replace(step, dt=auto_dt)

@@ -36,6 +36,7 @@ from piezoflag.model.system import FlagSystem
 __all__ = [
     "DT_NO_SWITCH",
     "DT_SWITCHING",
+    "DT_SWITCHING_LAWSON",
     "LOWERED_FRACTION",
     "TimeScale",
     "default_time_step",
@@ -48,6 +49,10 @@ __all__ = [
 #: converged reference (benchmarks/README.md): η within ~1e-5 of dt → 0.
 DT_NO_SWITCH = 0.03
 DT_SWITCHING = 0.008
+#: The switched runs' step with ``SolverOptions(scheme="lawson")``, which
+#: carries the ringing that each switch excites exactly (docs/speed.md §4):
+#: SSHI η within 1.2e-5 of the reference at β = 0.1 … 30 (0.024: 3.3e-5).
+DT_SWITCHING_LAWSON = 0.02
 #: Fraction of the stability limit taken when the accuracy-based step exceeds
 #: it: the fastest real mode is then damped by |R| ≤ 0.65 per step.
 LOWERED_FRACTION = 0.9
@@ -187,15 +192,18 @@ def stability_limit(system: FlagSystem) -> TimeScale:
     return time_scales(system)[0]
 
 
-def default_time_step(system: FlagSystem, limit: TimeScale | None = None) -> float:
+def default_time_step(
+    system: FlagSystem, limit: TimeScale | None = None, scheme: str = "rk4"
+) -> float:
     """The RK4 step used when ``SolverOptions.dt`` is ``None``.
 
     The accuracy rule of docs/model.md (6.3), 0.03 without switching circuits,
-    0.008 with SSHI pairs, and never above 0.6 × 2.8/ω_N with
-    ω_N = λ_N²/(U*√(1 + 𝓜)) (at U* = 14.5 the cap is 0.029 for N = 10 and
-    0.011 for N = 16); where that step is above the stability limit of a
-    faster time scale (:func:`stability_limit`: e.g. the circuit time
-    constant β < 0.0106 at N = 10), :data:`LOWERED_FRACTION` × that limit.
+    0.008 with SSHI pairs (0.02 with ``scheme="lawson"``), and never above
+    0.6 × 2.8/ω_N with ω_N = λ_N²/(U*√(1 + 𝓜)) (at U* = 14.5 the cap is
+    0.029 for N = 10 and 0.011 for N = 16); where that step is above the
+    stability limit of a faster time scale (:func:`stability_limit`: e.g.
+    the circuit time constant β < 0.0106 at N = 10), :data:`LOWERED_FRACTION`
+    × that limit.
 
     Parameters
     ----------
@@ -203,6 +211,10 @@ def default_time_step(system: FlagSystem, limit: TimeScale | None = None) -> flo
         The flag and its pairs.
     limit
         The fastest time scale, if already computed (:func:`stability_limit`).
+    scheme
+        ``SolverOptions.scheme``: with ``"lawson"`` (the ringing that a switch
+        excites carried exactly, docs/speed.md §4) a switched system starts
+        from :data:`DT_SWITCHING_LAWSON` instead of 0.008 (the same caps).
 
     Examples
     --------
@@ -218,7 +230,10 @@ def default_time_step(system: FlagSystem, limit: TimeScale | None = None) -> flo
     0.0251
     """
     f = system.flag
-    dt = DT_SWITCHING if system.is_switched else DT_NO_SWITCH
+    if not system.is_switched:
+        dt = DT_NO_SWITCH
+    else:
+        dt = DT_SWITCHING_LAWSON if scheme == "lawson" else DT_SWITCHING
     # the largest λ: the last mode, or the enriched shape's (∫ψ''²)^{1/4}
     lam_n = float(np.max(system.basis.lam))
     omega_n = lam_n**2 / (f.u_star * np.sqrt(1.0 + f.added_mass))

@@ -72,6 +72,16 @@ class SolverOptions:
         :mod:`piezoflag.integrate._compiled.accel`, docs/speed.md §2). The
         stop rule is unchanged and compares only cycles after the last jump.
         Default False (the runs of earlier versions, bit for bit).
+    scheme
+        The compiled backend's step: ``"rk4"`` (default, the classical RK4)
+        or ``"lawson"`` (integrating-factor RK4: the linear structural part
+        e^{Ah} exactly, the rest by RK4, :mod:`piezoflag.integrate._compiled.lawson`).
+        The voltage inversions of a switched circuit make the high modes ring
+        until the next trigger; RK4 damps and delays that ringing unless Δt is
+        small (hence Δt = 0.008 for SSHI), the Lawson step carries it exactly,
+        so with ``dt=None`` a switched run takes Δt = 0.02 instead of 0.008
+        (:data:`~piezoflag.integrate.timestep.DT_SWITCHING_LAWSON`).
+        Only the numba backend of the cubic model; docs/speed.md §4.
 
     Examples
     --------
@@ -94,6 +104,7 @@ class SolverOptions:
     rtol: float = 1e-9
     start: Literal["perturbation", "mode"] = "perturbation"
     extrapolate: bool = False
+    scheme: Literal["rk4", "lawson"] = "rk4"
 
     def __post_init__(self) -> None:
         norm: dict[str, object] = {}
@@ -142,13 +153,20 @@ class SolverOptions:
                 f"{self.extrapolate!r})."
             )
         norm["extrapolate"] = bool(self.extrapolate)
+        norm["scheme"] = check_choice("scheme", self.scheme, ("rk4", "lawson"))
+        if norm["scheme"] == "lawson" and norm["backend"] != "numba":
+            raise ValueError(
+                f"scheme='lawson' needs backend='numba' (got backend="
+                f"{self.backend!r}); the SciPy backend has its own adaptive step."
+            )
         # plain Python numbers only (np.int64 in, int out): JSON-safe to_dict()
         for name, value in norm.items():
             object.__setattr__(self, name, value)
 
     @property
     def step(self) -> StepOptions:
-        """The stepping part: ``dt``, ``backend``, ``rtol``, ``record_stride``."""
+        """The stepping part: ``dt``, ``backend``, ``rtol``, ``record_stride``,
+        ``scheme``."""
         return StepOptions(**{f: getattr(self, f) for f in StepOptions.FIELDS})
 
     @property
@@ -182,12 +200,13 @@ class StepOptions:
     'numba'
     """
 
-    FIELDS = ("dt", "backend", "rtol", "record_stride")
+    FIELDS = ("dt", "backend", "rtol", "record_stride", "scheme")
 
     dt: float | None = None
     backend: Literal["numba", "scipy"] = "numba"
     rtol: float = 1e-9
     record_stride: int = 1
+    scheme: Literal["rk4", "lawson"] = "rk4"
 
     def __post_init__(self) -> None:
         full = SolverOptions(
@@ -195,6 +214,7 @@ class StepOptions:
             backend=self.backend,
             rtol=self.rtol,
             record_stride=self.record_stride,
+            scheme=self.scheme,
         )
         for name in self.FIELDS:  # the validated, plain-Python values
             object.__setattr__(self, name, getattr(full, name))

@@ -152,7 +152,11 @@ def resolve_orbit(
 #: SolverOptions fields added after stores were first written (issue #13):
 #: at their defaults they stay out of the fingerprint, so a store written
 #: before them still matches and resumes; any other value is recorded.
-_LATER_SOLVER_DEFAULTS: dict[str, Any] = {"start": "perturbation", "extrapolate": False}
+_LATER_SOLVER_DEFAULTS: dict[str, Any] = {
+    "start": "perturbation",
+    "extrapolate": False,
+    "scheme": "rk4",
+}
 
 
 def _fingerprint(

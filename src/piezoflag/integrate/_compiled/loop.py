@@ -27,6 +27,7 @@ from piezoflag.integrate._compiled.events import (
     apply_events,
     find_events,
 )
+from piezoflag.integrate._compiled.lawson import lawson_step, propagators
 from piezoflag.integrate._compiled.stepper import Scratch, rk4_step
 from piezoflag.integrate.solution import (
     STATUS_BLEW_UP,
@@ -50,10 +51,12 @@ __all__ = [
 ]
 
 #: Stepping and stop options of the loop (from StepOptions and CycleOptions);
-#: ``accel`` > 0 turns on the extrapolation of :mod:`.accel`.
+#: ``accel`` > 0 turns on the extrapolation of :mod:`.accel`; ``lin`` is the
+#: :class:`~.lawson.Lawson` state, its linear block 0 × 0 for the plain RK4
+#: step (StepOptions.scheme, docs/speed.md §4).
 LoopOptions = namedtuple(
     "LoopOptions",
-    "dt t_max t_min stride sat_tol sat_cycles blowup stat_tol stat_window accel",
+    "dt t_max t_min stride sat_tol sat_cycles blowup stat_tol stat_window accel lin",
 )
 
 #: Output buffers, each bounded whatever t_max/dt: the rings of samples
@@ -77,6 +80,17 @@ def substep(h: float, mode: Any, model: Any) -> float:  # pragma: no cover - com
         if ms < h:
             h = ms
     return h
+
+
+@jit
+def _advance(
+    x: Any, k1: Any, h: float, mode: Any, out: Any, model: Any, scratch: Any, lw: Any
+) -> bool:  # pragma: no cover - compiled
+    """One step of the chosen scheme: the Lawson RK4 step where ``lw`` has a
+    linear block, else the classical RK4 step."""
+    if lw.a.shape[0] > 0:
+        return lawson_step(x, k1, h, mode, out, model, scratch, lw)
+    return rk4_step(x, k1, h, mode, out, model, scratch)
 
 
 @jit
@@ -192,9 +206,11 @@ def integrate(
     n_ev = 0
     status = STATUS_TMAX
     nsw = st.pr[:, PR_NSW]
+    if opts.lin.a.shape[0] > 0:
+        propagators(opts.lin, dt)  # the grid step's e^{A dt} in cache slot 0
     while t < opts.t_max - 1e-12 * dt:
         h = substep(grid_next - t, st.mode, model)
-        if not rk4_step(x, k1, h, st.mode, xn, model, scratch):
+        if not _advance(x, k1, h, st.mode, xn, model, scratch, opts.lin):
             status = STATUS_SINGULAR
             break
         if not deriv(xn, st.mode, k1n, auxn, model, work):
@@ -204,7 +220,7 @@ def integrate(
         if t_ev <= h:
             # split the step at the earliest event
             if t_ev > 1e-14 * h:
-                if not rk4_step(x, k1, t_ev, st.mode, xn, model, scratch):
+                if not _advance(x, k1, t_ev, st.mode, xn, model, scratch, opts.lin):
                     status = STATUS_SINGULAR
                     break
             else:
