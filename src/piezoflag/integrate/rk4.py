@@ -126,7 +126,11 @@ def simulate_rk4(
         stat_tol=float(cycle.stationary_tol),
         stat_window=int(cycle.stationary_window),
         accel=1.0 if cycle.extrapolate else 0.0,
-        lin=new_lawson(linear_block(system, step.scheme), system.n_state),
+        lin=(
+            new_lawson(linear_block(system, step.scheme), system.n_state)
+            if step.scheme == "lawson"
+            else None
+        ),
     )
     x = np.asarray(x0, dtype=np.float64)
     model = system.kernel_model()

@@ -31,7 +31,7 @@ from piezoflag.model.rhs import deriv
 
 __all__ = ["Lawson", "lawson_step", "new_lawson", "propagators"]
 
-#: The linear block ``a`` (nb × nb, nb = 2N; 0 × 0 when the option is off),
+#: The linear block ``a`` (nb × nb, nb = 2N),
 #: the propagators ``e`` = e^{A h}, ``e2`` = e^{A h/2} of the current step,
 #: ``cache[slot]`` = (e, e2) of two step lengths ``h_last[:2]`` (−1: none;
 #: ``h_last[2]`` the slot in ``e``, ``e2``), stage vectors ``na`` … ``tmp``
@@ -50,8 +50,7 @@ TAYLOR_DEGREE = 13
 
 
 def new_lawson(a: np.ndarray, n: int) -> Any:
-    """Buffers of the Lawson step for the linear block ``a`` and state size n
-    (``a`` of shape (0, 0): the plain RK4 loop, nothing allocated)."""
+    """Buffers of the Lawson step for the linear block ``a`` and state size n."""
     nb = a.shape[0]
     mats = [np.zeros((nb, nb)) for _ in range(4)]
     vecs = [np.zeros(n) for _ in range(4)]

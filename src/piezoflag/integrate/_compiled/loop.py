@@ -52,8 +52,10 @@ __all__ = [
 
 #: Stepping and stop options of the loop (from StepOptions and CycleOptions);
 #: ``accel`` > 0 turns on the extrapolation of :mod:`.accel`; ``lin`` is the
-#: :class:`~.lawson.Lawson` state, its linear block 0 × 0 for the plain RK4
-#: step (StepOptions.scheme, docs/speed.md §4).
+#: :class:`~.lawson.Lawson` state of the Lawson step, or ``None`` for the
+#: classical RK4 step (StepOptions.scheme, docs/speed.md §4). Each is its own
+#: specialisation of the loop: numba prunes the ``lw is None`` branches, so
+#: the RK4 loop compiles (and runs) without the Lawson code, as before it.
 LoopOptions = namedtuple(
     "LoopOptions",
     "dt t_max t_min stride sat_tol sat_cycles blowup stat_tol stat_window accel lin",
@@ -86,11 +88,18 @@ def substep(h: float, mode: Any, model: Any) -> float:  # pragma: no cover - com
 def _advance(
     x: Any, k1: Any, h: float, mode: Any, out: Any, model: Any, scratch: Any, lw: Any
 ) -> bool:  # pragma: no cover - compiled
-    """One step of the chosen scheme: the Lawson RK4 step where ``lw`` has a
-    linear block, else the classical RK4 step."""
-    if lw.a.shape[0] > 0:
-        return lawson_step(x, k1, h, mode, out, model, scratch, lw)
-    return rk4_step(x, k1, h, mode, out, model, scratch)
+    """One step of the chosen scheme: the classical RK4 step where ``lw`` is
+    None, else the Lawson RK4 step."""
+    if lw is None:
+        return rk4_step(x, k1, h, mode, out, model, scratch)
+    return lawson_step(x, k1, h, mode, out, model, scratch, lw)
+
+
+@jit
+def _start_lawson(lw: Any, dt: float) -> None:  # pragma: no cover - compiled
+    """The grid step's e^{A dt} into cache slot 0 (Lawson step only)."""
+    if lw is not None:
+        propagators(lw, dt)
 
 
 @jit
@@ -206,8 +215,7 @@ def integrate(
     n_ev = 0
     status = STATUS_TMAX
     nsw = st.pr[:, PR_NSW]
-    if opts.lin.a.shape[0] > 0:
-        propagators(opts.lin, dt)  # the grid step's e^{A dt} in cache slot 0
+    _start_lawson(opts.lin, dt)
     while t < opts.t_max - 1e-12 * dt:
         h = substep(grid_next - t, st.mode, model)
         if not _advance(x, k1, h, st.mode, xn, model, scratch, opts.lin):
