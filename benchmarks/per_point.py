@@ -8,7 +8,10 @@ in this process with ``OMP_NUM_THREADS = NUMBA_NUM_THREADS = 1`` (set by
 single thread), the best of ``repeats`` for piezoflag (compiled once before);
 the error is |η − η_ref|/η_ref against the converged reference (``_common``).
 
-* piezoflag: ``limit_cycle`` with its defaults (automatic Δt, n_q = 6N);
+* piezoflag: ``limit_cycle`` with its defaults (automatic Δt, n_q = 6N) and,
+  where the package has them, the extrapolation of the transient and the
+  Lawson step (``scheme="lawson"``, docs/speed.md §4), alone and together;
+  the fastest setting that meets η within 1e-4 is the one compared, by name;
 * SciPy: ``solve_ivp`` DOP853 on the NumPy RHS at the loosest rtol meeting
   η within 1e-4 (:func:`baseline_scipy.rtol_scan`), plus RK45/LSODA at that
   rtol and DOP853 at rtol 1e-8 (the benchmark's old baseline);
@@ -40,11 +43,19 @@ QUICK_PROBE_S = 15.0
 
 def piezoflag_configs() -> dict[str, SolverOptions]:
     """piezoflag's settings measured per point: its defaults and, where the
-    package has the option, the extrapolation of the transient on top (the
-    same start as the baselines: ``SolverOptions().start``)."""
+    package has the options, the extrapolation of the transient and the
+    Lawson step for switched runs (docs/speed.md §2, §4), alone and together
+    (all with the baselines' start, ``SolverOptions().start``)."""
+    fields = SolverOptions.__dataclass_fields__
     out = {"defaults": SolverOptions()}
-    if "extrapolate" in SolverOptions.__dataclass_fields__:
+    if "extrapolate" in fields:
         out["extrapolate=True"] = SolverOptions(extrapolate=True)  # type: ignore[call-arg]
+    if "scheme" in fields:
+        out["scheme=lawson"] = SolverOptions(scheme="lawson")  # type: ignore[call-arg]
+        if "extrapolate" in fields:
+            out["scheme=lawson, extrapolate=True"] = SolverOptions(  # type: ignore[call-arg]
+                scheme="lawson", extrapolate=True
+            )
     return out
 
 
@@ -107,8 +118,11 @@ def _ratio(base: dict | None, pf: dict) -> float:
     return base["cpu"] / pf["cpu"] if base else math.nan
 
 
-def bench_per_point(ref: dict, quick: bool, verdict: Any) -> dict[str, Any]:
-    """The per-point section; returns its JSON record, prints the PASS/FAIL."""
+def bench_per_point(
+    ref: dict, quick: bool, verdict: Any, kinds: tuple[str, ...] = C.KINDS
+) -> dict[str, Any]:
+    """The per-point section for ``kinds``; returns its JSON record, prints
+    the PASS/FAIL."""
     out: dict[str, Any] = {
         "initial_state": "q1(0) = 1e-3, all else 0 (SolverOptions.perturbation)",
         "threads": "OMP_NUM_THREADS = NUMBA_NUM_THREADS = 1, one process",
@@ -116,7 +130,7 @@ def bench_per_point(ref: dict, quick: bool, verdict: Any) -> dict[str, Any]:
         "eta_tol": C.ETA_TOL,
         "circuits": {},
     }
-    for kind in C.KINDS:
+    for kind in kinds:
         idx = C.POINT_INDICES[kind][:1] if quick else C.POINT_INDICES[kind]
         rec: dict[str, Any] = {"points": []}
         beta0 = C.BETAS[idx[0]]
@@ -151,7 +165,7 @@ def bench_per_point(ref: dict, quick: bool, verdict: Any) -> dict[str, Any]:
             }
             for name, r in cfg.items():
                 print(
-                    f"  piezoflag {name:17s} beta={beta:6.3f}: {r['cpu']:6.3f} CPU s  eta err {r['eta_err']:.1e}  t_end {r['t_end']:.0f}",
+                    f"  piezoflag {name:32s} beta={beta:6.3f}: {r['cpu']:6.3f} CPU s  eta err {r['eta_err']:.1e}  t_end {r['t_end']:.0f}",
                     flush=True,
                 )
             # the fastest settings that meet the accuracy target (else the defaults)
@@ -208,3 +222,32 @@ def bench_per_point(ref: dict, quick: bool, verdict: Any) -> dict[str, Any]:
             f"max eta err {max(errs):.1e}; SciPy max eta err {max(serrs, default=math.nan):.1e})",
         )
     return out
+
+
+def main() -> None:
+    """``python benchmarks/per_point.py [--quick] [--kinds sshi] [--out F]``:
+    this section alone (``run_all.py --only perpoint`` runs it in the suite)."""
+    import argparse
+    import json
+    import os
+
+    ap = argparse.ArgumentParser(description=main.__doc__)
+    ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--kinds", default=",".join(C.KINDS))
+    ap.add_argument("--out", default=None)
+    a = ap.parse_args()
+    if os.environ.get("NUMBA_NUM_THREADS") != "1" or os.environ.get("OMP_NUM_THREADS") != "1":
+        print("warning: set OMP_NUM_THREADS=1 NUMBA_NUM_THREADS=1 (one core per point)")
+
+    def verdict(name: str, ok: bool, detail: str) -> None:
+        print(f"{'PASS' if ok else 'FAIL'}  {name}: {detail}", flush=True)
+
+    ref = json.loads(C.REFERENCE_FILE.read_text())
+    res = bench_per_point(ref, a.quick, verdict, tuple(a.kinds.split(",")))
+    if a.out:
+        with open(a.out, "w") as f:
+            json.dump(res, f, indent=1, default=str)
+
+
+if __name__ == "__main__":
+    main()
