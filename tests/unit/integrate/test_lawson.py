@@ -31,13 +31,17 @@ def _sshi(beta: float = 3.5) -> tuple[pf.ElectrodePair, ...]:
     return (pf.ElectrodePair(circuit=pf.SSHICircuit(alpha=0.065, beta=beta, q_i=1.9)),)
 
 
-def test_bad_options() -> None:
+def test_bad_options(paper_flag_tiny: pf.FlagParams) -> None:
     with pytest.raises(ValueError, match="scheme"):
         pf.SolverOptions(scheme="exponential")  # type: ignore[arg-type]
     with pytest.raises(ValueError, match="backend='numba'"):
         pf.SolverOptions(scheme="lawson", backend="scipy")
     with pytest.raises(ValueError, match="scheme"):
         StepOptions(scheme="rk5")  # type: ignore[arg-type]
+    # the full model's BDF2 loop has no Lawson step: refused before any work
+    full = dataclasses.replace(paper_flag_tiny, model="full")
+    with pytest.raises(ValueError, match="scheme must be 'rk4' for the full model"):
+        pf.limit_cycle(full, (), pf.SolverOptions(scheme="lawson"))
 
 
 def test_defaults_unchanged(paper_flag_tiny: pf.FlagParams) -> None:
