@@ -231,8 +231,7 @@ def simulate_numpy_rk4(
     }
     # a plain baseline: none of piezoflag's extrapolation of the transient
     # (LoopOptions.accel/sigma0 where the package has them)
-    # and the classical RK4 step (LoopOptions.lin = None: no Lawson step)
-    extra = {"accel": 0.0, "sigma0": 0.0, "lin": None}
+    extra = {"accel": 0.0, "sigma0": 0.0}
     lopts = LoopOptions(**{k: fields.get(k, extra.get(k)) for k in LoopOptions._fields})
     # the start piezoflag's simulate() makes of these options (q1(0) = 1e-3 by default)
     start = _checked_x0(system, opts, None) if x0 is None else x0

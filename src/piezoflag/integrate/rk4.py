@@ -126,15 +126,15 @@ def simulate_rk4(
         stat_tol=float(cycle.stationary_tol),
         stat_window=int(cycle.stationary_window),
         accel=1.0 if cycle.extrapolate else 0.0,
-        lin=(
-            new_lawson(linear_block(system, step.scheme), system.n_state)
-            if step.scheme == "lawson"
-            else None
-        ),
+    )
+    lw = (
+        new_lawson(linear_block(system, step.scheme), system.n_state)
+        if step.scheme == "lawson"
+        else None
     )
     x = np.asarray(x0, dtype=np.float64)
     model = system.kernel_model()
     result = run_watched(  # a progress bar may watch it (integrate.watch)
-        lambda: integrate(x, 0.0, model, opts, out, st), out.rec_t, opts.t_max
+        lambda: integrate(x, 0.0, model, opts, out, st, lw), out.rec_t, opts.t_max
     )
     return loop_solution(system, step, cycle, out, st, result)

@@ -51,14 +51,10 @@ __all__ = [
 ]
 
 #: Stepping and stop options of the loop (from StepOptions and CycleOptions);
-#: ``accel`` > 0 turns on the extrapolation of :mod:`.accel`; ``lin`` is the
-#: :class:`~.lawson.Lawson` state of the Lawson step, or ``None`` for the
-#: classical RK4 step (StepOptions.scheme, docs/speed.md §4). Each is its own
-#: specialisation of the loop: numba prunes the ``lw is None`` branches, so
-#: the RK4 loop compiles (and runs) without the Lawson code, as before it.
+#: ``accel`` > 0 turns on the extrapolation of :mod:`.accel`.
 LoopOptions = namedtuple(
     "LoopOptions",
-    "dt t_max t_min stride sat_tol sat_cycles blowup stat_tol stat_window accel lin",
+    "dt t_max t_min stride sat_tol sat_cycles blowup stat_tol stat_window accel",
 )
 
 #: Output buffers, each bounded whatever t_max/dt: the rings of samples
@@ -169,9 +165,15 @@ def stop_status(t: float, st: Any, opts: Any) -> int:  # pragma: no cover - comp
 
 @jit_nogil  # piezoflag.integrate.watch runs it in a thread
 def integrate(
-    x0: Any, t0: float, model: Any, opts: Any, out: Any, st: Any
+    x0: Any, t0: float, model: Any, opts: Any, out: Any, st: Any, lw: Any
 ) -> tuple[int, int, int, int, float, Any]:  # pragma: no cover - compiled
     """Integrate from ``x0`` until saturation, blow-up, decay or ``t_max``.
+
+    ``lw`` is the :class:`~.lawson.Lawson` state of the Lawson step, or
+    ``None`` for the classical RK4 step (StepOptions.scheme, docs/speed.md §4).
+    Each is its own specialisation: numba prunes the ``lw is None`` branches,
+    so the RK4 loop compiles and runs without the Lawson code, as before it,
+    and the functions that take ``opts`` are shared by both.
 
     Returns
     -------
@@ -215,10 +217,10 @@ def integrate(
     n_ev = 0
     status = STATUS_TMAX
     nsw = st.pr[:, PR_NSW]
-    _start_lawson(opts.lin, dt)
+    _start_lawson(lw, dt)
     while t < opts.t_max - 1e-12 * dt:
         h = substep(grid_next - t, st.mode, model)
-        if not _advance(x, k1, h, st.mode, xn, model, scratch, opts.lin):
+        if not _advance(x, k1, h, st.mode, xn, model, scratch, lw):
             status = STATUS_SINGULAR
             break
         if not deriv(xn, st.mode, k1n, auxn, model, work):
@@ -228,7 +230,7 @@ def integrate(
         if t_ev <= h:
             # split the step at the earliest event
             if t_ev > 1e-14 * h:
-                if not _advance(x, k1, t_ev, st.mode, xn, model, scratch, opts.lin):
+                if not _advance(x, k1, t_ev, st.mode, xn, model, scratch, lw):
                     status = STATUS_SINGULAR
                     break
             else:
