@@ -22,6 +22,7 @@ from piezoflag.integrate._compiled.cycles import (
     new_cycle_state,
 )
 from piezoflag.integrate._compiled.events import new_pair_state
+from piezoflag.integrate._compiled.lawson import new_lawson
 from piezoflag.integrate._compiled.loop import (
     LoopOptions,
     Records,
@@ -30,10 +31,29 @@ from piezoflag.integrate._compiled.loop import (
 )
 from piezoflag.integrate.solution import STATUS_FROM_CODE, Solution
 from piezoflag.integrate.watch import run_watched, watched
+from piezoflag.model.stability import linear_system
 from piezoflag.model.system import FlagSystem
 from piezoflag.params.options import CycleOptions, SolverOptions, StepOptions
 
-__all__ = ["loop_arguments", "loop_solution", "new_buffers", "simulate_rk4"]
+__all__ = [
+    "linear_block",
+    "loop_arguments",
+    "loop_solution",
+    "new_buffers",
+    "simulate_rk4",
+]
+
+
+def linear_block(system: FlagSystem, scheme: str) -> NDArray[np.float64]:
+    """The linear part that the step takes exactly: for ``scheme="lawson"``
+    the structural block of :func:`~piezoflag.model.stability.linear_system`
+    without the circuits, (q, q̇)' = [[0, I], [−K/m, −C_d/m]] (q, q̇)
+    (docs/speed.md §4); an empty (0, 0) block for the plain RK4 step."""
+    if scheme != "lawson":
+        return np.zeros((0, 0))
+    n = system.flag.n_modes
+    a, _ = linear_system(system.flag, (), system.basis)
+    return np.ascontiguousarray(a[: 2 * n, : 2 * n])
 
 
 def new_buffers(
@@ -100,8 +120,9 @@ def loop_arguments(
     x0: NDArray[np.float64],
 ) -> tuple[Any, ...]:
     """The compiled loop's arguments (x0, t0, model, options, fresh output
-    buffers, run state), ``dt`` already resolved; ``[4]`` and ``[5]`` are the
-    buffers and run state :func:`loop_solution` reads."""
+    buffers, run state, the Lawson step's state or ``None`` for RK4), ``dt``
+    already resolved; ``[4]`` and ``[5]`` are the buffers and run state
+    :func:`loop_solution` reads."""
     assert step.dt is not None  # resolved by simulate()
     out, st = new_buffers(system.layout, step, cycle)
     opts = LoopOptions(
@@ -116,8 +137,13 @@ def loop_arguments(
         stat_window=int(cycle.stationary_window),
         accel=1.0 if cycle.extrapolate else 0.0,
     )
+    lw = (
+        new_lawson(linear_block(system, step.scheme), system.n_state)
+        if step.scheme == "lawson"
+        else None
+    )
     x = np.asarray(x0, dtype=np.float64)
-    return x, 0.0, system.kernel_model(), opts, out, st
+    return x, 0.0, system.kernel_model(), opts, out, st, lw
 
 
 def simulate_rk4(

@@ -176,6 +176,8 @@ def arg_key(value: Any) -> Any:
         ]
     if isinstance(value, tuple):
         return [type(value).__name__, [arg_key(v) for v in value]]
+    if value is None:  # the plain RK4 step's absent Lawson state
+        return "none"
     if isinstance(value, bool | np.bool_):
         return "bool"
     if isinstance(value, int | np.integer):

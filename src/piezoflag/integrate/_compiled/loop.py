@@ -27,6 +27,7 @@ from piezoflag.integrate._compiled.events import (
     apply_events,
     find_events,
 )
+from piezoflag.integrate._compiled.lawson import lawson_step, propagators
 from piezoflag.integrate._compiled.stepper import Scratch, rk4_step
 from piezoflag.integrate.solution import (
     STATUS_BLEW_UP,
@@ -77,6 +78,24 @@ def substep(h: float, mode: Any, model: Any) -> float:  # pragma: no cover - com
         if ms < h:
             h = ms
     return h
+
+
+@jit
+def _advance(
+    x: Any, k1: Any, h: float, mode: Any, out: Any, model: Any, scratch: Any, lw: Any
+) -> bool:  # pragma: no cover - compiled
+    """One step of the chosen scheme: the classical RK4 step where ``lw`` is
+    None, else the Lawson RK4 step."""
+    if lw is None:
+        return rk4_step(x, k1, h, mode, out, model, scratch)
+    return lawson_step(x, k1, h, mode, out, model, scratch, lw)
+
+
+@jit
+def _start_lawson(lw: Any, dt: float) -> None:  # pragma: no cover - compiled
+    """The grid step's e^{A dt} into cache slot 0 (Lawson step only)."""
+    if lw is not None:
+        propagators(lw, dt)
 
 
 @jit
@@ -146,9 +165,15 @@ def stop_status(t: float, st: Any, opts: Any) -> int:  # pragma: no cover - comp
 
 @jit_nogil  # piezoflag.integrate.watch runs it in a thread
 def integrate(
-    x0: Any, t0: float, model: Any, opts: Any, out: Any, st: Any
+    x0: Any, t0: float, model: Any, opts: Any, out: Any, st: Any, lw: Any
 ) -> tuple[int, int, int, int, float, Any]:  # pragma: no cover - compiled
     """Integrate from ``x0`` until saturation, blow-up, decay or ``t_max``.
+
+    ``lw`` is the :class:`~.lawson.Lawson` state of the Lawson step, or
+    ``None`` for the classical RK4 step (StepOptions.scheme, docs/speed.md §4).
+    Each is its own specialisation: numba prunes the ``lw is None`` branches,
+    so the RK4 loop compiles and runs without the Lawson code, as before it,
+    and the functions that take ``opts`` are shared by both.
 
     Returns
     -------
@@ -192,9 +217,10 @@ def integrate(
     n_ev = 0
     status = STATUS_TMAX
     nsw = st.pr[:, PR_NSW]
+    _start_lawson(lw, dt)
     while t < opts.t_max - 1e-12 * dt:
         h = substep(grid_next - t, st.mode, model)
-        if not rk4_step(x, k1, h, st.mode, xn, model, scratch):
+        if not _advance(x, k1, h, st.mode, xn, model, scratch, lw):
             status = STATUS_SINGULAR
             break
         if not deriv(xn, st.mode, k1n, auxn, model, work):
@@ -204,7 +230,7 @@ def integrate(
         if t_ev <= h:
             # split the step at the earliest event
             if t_ev > 1e-14 * h:
-                if not rk4_step(x, k1, t_ev, st.mode, xn, model, scratch):
+                if not _advance(x, k1, t_ev, st.mode, xn, model, scratch, lw):
                     status = STATUS_SINGULAR
                     break
             else:
