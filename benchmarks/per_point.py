@@ -56,7 +56,22 @@ def piezoflag_configs() -> dict[str, SolverOptions]:
             out["scheme=lawson, extrapolate=True"] = SolverOptions(  # type: ignore[call-arg]
                 scheme="lawson", extrapolate=True
             )
+    # the start on the unstable linear mode (docs/speed.md §1), computed from
+    # the parameters alone: still "from scratch", but not the baselines' start,
+    # so the verdict reports the ratio with and without it
+    if "start" in fields and "extrapolate" in fields:
+        out[f"{MODE}, extrapolate=True"] = SolverOptions(  # type: ignore[call-arg]
+            start="mode", extrapolate=True
+        )
+        if "scheme" in fields:
+            out[f"{MODE}, scheme=lawson, extrapolate=True"] = SolverOptions(  # type: ignore[call-arg]
+                start="mode", scheme="lawson", extrapolate=True
+            )
     return out
+
+
+#: the settings name of the mode start (piezoflag_configs)
+MODE = "start=mode"
 
 
 def piezoflag_point(
@@ -168,9 +183,13 @@ def bench_per_point(
                     f"  piezoflag {name:32s} beta={beta:6.3f}: {r['cpu']:6.3f} CPU s  eta err {r['eta_err']:.1e}  t_end {r['t_end']:.0f}",
                     flush=True,
                 )
-            # the fastest settings that meet the accuracy target (else the defaults)
+            # the fastest settings that meet the accuracy target (else the
+            # defaults), over all settings and over those with the baselines'
+            # start (no mode start)
             good = [r for r in cfg.values() if r["eta_err"] <= C.ETA_TOL]
             pf = min(good, key=lambda r: r["cpu"]) if good else cfg["defaults"]
+            same = [r for r in good if MODE not in r["settings"]]
+            pf_same = min(same, key=lambda r: r["cpu"]) if same else cfg["defaults"]
             sp = best if i == idx[0] else scipy_point(kind, beta, rtol, ref)
             # the baseline does not extrapolate: its horizon is the defaults' t_end
             npy = numpy_point(kind, beta, ref, cfg["defaults"]["t_end"], quick)
@@ -183,6 +202,8 @@ def bench_per_point(
                 "numpy_rk4": npy,
                 "scipy_rtol_1e-8": old_i,
                 "ratio_scipy": _ratio(sp, pf),
+                "piezoflag_baseline_start": pf_same,
+                "ratio_scipy_baseline_start": _ratio(sp, pf_same),
                 "ratio_numpy_rk4": _ratio(npy, pf),
                 "ratio_scipy_rtol_1e-8": _ratio(old_i, pf),
             }
@@ -215,6 +236,12 @@ def bench_per_point(
             and max(serrs, default=math.inf) <= C.ETA_TOL
         )
         rmin = min(ratios)
+        same_min = min(p["ratio_scipy_baseline_start"] for p in rec["points"])
+        print(
+            f"  {kind}: with the baselines' start (no {MODE}): x{same_min:.0f} "
+            f"[{rec['points'][0]['piezoflag_baseline_start']['settings']}]",
+            flush=True,
+        )
         verdict(
             f"per point, 1 core, from scratch, {kind}: >= 100x SciPy DOP853 at its loosest adequate rtol",
             rmin >= 100.0 and matched,
