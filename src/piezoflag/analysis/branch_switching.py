@@ -13,7 +13,7 @@ v the eigenvector of μ (Φ v = μ v).
 :func:`switch_period_doubling`
 
 1. refines λ_PD between the two branch points that bracket it (regula falsi
-   on the test function max(−μ) − 1, to |μ + 1| < 2e-3);
+   on det(Φ + I), to |μ + 1| < 2e-3);
 2. steps to λ₁ = λ_PD + δ on the side of ``stop``, δ chosen so that the
    test function is about ``overshoot`` there (from its value at the
    bracketing point on that side), and solves the period-T orbit x₁ at λ₁
@@ -73,7 +73,7 @@ from piezoflag.integrate.variational import period_map
 from piezoflag.model.stability import leading_mode
 from piezoflag.params.options import SolverOptions
 
-__all__ = ["SwitchResult", "half_period_split", "switch_period_doubling"]
+__all__ = ["APPROACH", "SwitchResult", "half_period_split", "switch_period_doubling"]
 
 FloatArray = NDArray[np.float64]
 
@@ -81,7 +81,7 @@ FloatArray = NDArray[np.float64]
 #: both signs: the distance of the guess from x₁ along the unit vector v.
 DEFAULT_EPSILONS: tuple[float, ...] = (3e-3, 1e-2, 3e-2, 1e-1)
 #: Fractions of δ at which the new branch is followed back towards λ_PD.
-_APPROACH = (0.6, 0.35, 0.15)
+APPROACH: tuple[float, ...] = (0.6, 0.35, 0.15)
 
 
 @dataclasses.dataclass(frozen=True, kw_only=True, eq=False)
@@ -185,6 +185,7 @@ def switch_period_doubling(
     epsilons: Sequence[float] = DEFAULT_EPSILONS,
     overshoot: float = 0.3,
     min_split: float = 1e-4,
+    approach: Sequence[float] = APPROACH,
     options: SolverOptions | None = None,
     continuation: ContinuationOptions | None = None,
     orbit_options: OrbitOptions | None = None,
@@ -212,6 +213,10 @@ def switch_period_doubling(
         aimed: max(−μ) − 1 ≈ ``overshoot`` there, in (0, 2].
     min_split
         Smallest max |P_{T₂/2}(x₀) − x₀| accepted as a genuine period-2T orbit.
+    approach
+        Fractions of δ = |λ₁ − λ_PD| in (0, 1), decreasing, at which the
+        period-2T orbit is followed back towards λ_PD for the square-root
+        fit (step 4; at least one for ``value_pd_fit``).
     options, continuation, orbit_options, callback
         As :func:`continue_orbits` (the continuation of the new branch).
     label
@@ -235,6 +240,11 @@ def switch_period_doubling(
     ValueError: bifurcation must be a 'period_doubling' label (got kind='fold').
     """
     _check(branch, bifurcation, epsilons, overshoot, min_split)
+    fracs = tuple(approach)
+    if not all(isinstance(x, float | int) and 0.0 < x < 1.0 for x in fracs):
+        raise ValueError(
+            f"approach must be fractions in (0, 1) (got approach={fracs!r})."
+        )
     opts = options if options is not None else SolverOptions()
     oo = orbit_options if orbit_options is not None else OrbitOptions()
     co = continuation if continuation is not None else ContinuationOptions()
@@ -265,7 +275,7 @@ def switch_period_doubling(
     if found is None:
         return _failure("not_switched", why, v_pd, mu_pd)
     start, eps, split = found
-    approach = _approach(branch, start, v_pd, d, side, min_split, (opts, oo))
+    approach = _approach(branch, start, (v_pd, d, side), fracs, min_split, (opts, oo))
     forward, rest = _forward(branch, start, stop, min_split, (opts, co, oo))
     pts = [*approach, (start, split), *forward]
     points = tuple(p for p, _ in pts)
@@ -428,18 +438,19 @@ def _first_period_two(
 def _approach(
     branch: Branch,
     start: BranchPoint,
-    v_pd: float,
-    delta: float,
-    side: float,
+    where: tuple[float, float, float],
+    fracs: Sequence[float],
     min_split: float,
     settings: tuple[SolverOptions, OrbitOptions],
 ) -> list[tuple[BranchPoint, float]]:
-    """Step 4: the period-2T orbits at λ_PD + δ·(0.6, 0.35, 0.15), each from
-    the previous, ordered from λ_PD outwards; stops at the first that fails
-    or falls back onto the period-T orbit."""
+    """Step 4: the period-2T orbits at λ_PD + side·δ·frac (``where`` =
+    (λ_PD, δ, side)) for each of ``fracs`` (default (0.6, 0.35, 0.15)), each
+    from the previous, ordered from λ_PD outwards; stops at the first that
+    fails or falls back onto the period-T orbit."""
+    v_pd, delta, side = where
     out: list[tuple[BranchPoint, float]] = []
     guess = start.orbit
-    for frac in _APPROACH:
+    for frac in sorted(fracs, reverse=True):
         orb, pt = _solve(branch, v_pd + side * frac * delta, guess, settings)
         if pt is None:
             break
@@ -518,6 +529,17 @@ def _pd_test(orb: PeriodicOrbit) -> float:
     return float(np.max(-negs.real) - 1.0) if negs.size else math.nan
 
 
+def _flip_det(orb: PeriodicOrbit) -> float:
+    """det(Φ + I): changes sign exactly where a real multiplier crosses −1,
+    and stays continuous where a complex pair near −1 turns real (a pair
+    contributes |μ + 1|² > 0), unlike max(−μ) − 1 (NaN while the pair is
+    complex)."""
+    phi = orb.monodromy
+    if phi.size == 0 or not np.all(np.isfinite(phi)):
+        return math.nan
+    return float(np.linalg.det(phi + np.eye(phi.shape[0])))
+
+
 def _locate(
     branch: Branch,
     a: BranchPoint,
@@ -526,26 +548,31 @@ def _locate(
     opts: SolverOptions,
     oo: OrbitOptions,
     tol: float = 2e-3,
-    max_iter: int = 8,
+    max_iter: int = 10,
 ) -> tuple[float, PeriodicOrbit]:
-    """λ_PD refined by regula falsi (Illinois) on the test function max(−μ) − 1
-    between the bracketing points: the label's linear estimate is poor where
-    the multiplier varies steeply (measured: μ = −0.76 at the label's value on
-    the SSHI α = 0.5, N = 6 branch), and the switch needs μ = −1 closely.
+    """λ_PD refined by regula falsi (Illinois) on det(Φ + I) between the
+    bracketing points, to |μ + 1| < ``tol`` for the real multiplier nearest
+    −1: the label's linear estimate is poor where the multiplier varies
+    steeply (measured: μ = −0.76 at the label's value on the SSHI α = 0.5,
+    N = 6 branch) or where a complex pair near −1 turns real just before the
+    crossing (μ = −0.967 ± 0.035i at the label's value on the unforced flag
+    at N = 6, docs/orbits.md §5.5), and the switch needs μ = −1 closely.
     Returns (λ_PD, the period-T orbit there)."""
     va, vb = a.value, b.value
-    fa, fb = _pd_test(a.orbit), _pd_test(b.orbit)
+    fa, fb = _flip_det(a.orbit), _flip_det(b.orbit)
     near = a if abs(va - guess) <= abs(vb - guess) else b
     v = guess
     orb = near.orbit
+    bracket = math.isfinite(fa) and math.isfinite(fb) and fa * fb < 0.0
     side = 0
     for it in range(max_iter):
         orb, _ = _solve(branch, v, orb, (opts, oo))
         if not orb.converged:
             return v, orb
-        fv = _pd_test(orb)
-        stop = not (math.isfinite(fv) and math.isfinite(fa) and math.isfinite(fb))
-        if stop or abs(fv) < tol or it == max_iter - 1:
+        fv = _flip_det(orb)
+        if not bracket or not math.isfinite(fv) or it == max_iter - 1:
+            break
+        if abs(_pd_test(orb)) < tol or fv == 0.0:
             break
         if (fv < 0.0) == (fa < 0.0):
             va, fa = v, fv
