@@ -275,16 +275,16 @@ def switch_period_doubling(
     if found is None:
         return _failure("not_switched", why, v_pd, mu_pd)
     start, eps, split = found
-    approach = _approach(branch, start, (v_pd, d, side), fracs, min_split, (opts, oo))
+    back = _approach(branch, start, (v_pd, d, side), fracs, min_split, (opts, oo))
     forward, rest = _forward(branch, start, stop, min_split, (opts, co, oo))
-    pts = [*approach, (start, split), *forward]
+    pts = [*back, (start, split), *forward]
     points = tuple(p for p, _ in pts)
     splits = tuple(s for _, s in pts)
     if callback is not None:
         for p in points:
             callback(p)
-    fit = _fit_root(points[: len(approach) + 1], splits[: len(approach) + 1])
-    shift = len(approach)
+    fit = _fit_root(points[: len(back) + 1], splits[: len(back) + 1])
+    shift = len(back)
     bifs = (
         Bifurcation(
             kind="period_doubling",
