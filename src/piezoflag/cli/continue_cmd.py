@@ -34,6 +34,9 @@ min_amplitude, store, figure, switch); the command line overrides it:
   max_step = 0.1
   store = "u_star_continuation.zarr"   # relative to the current directory
 
+The case's [orbit] table (method = "shooting" and the fields of OrbitOptions:
+tol, max_iter, trivial_tol, ...) sets the Newton of each orbit.
+
 The branch starts at --from (or, with no cycle there, at --to and runs back)
 and each point is written to the store as it is found; re-running the same
 command continues from the last stored point (or, if the branch is complete,
@@ -197,12 +200,16 @@ def draw(store: str, plan: Any) -> list[str]:
 def run(args: argparse.Namespace) -> int:
     """Execute ``piezoflag continue``."""
     from piezoflag.sweeps.branch import run_branch
+    from piezoflag.sweeps.shooting import parse_orbit
 
     case = case_from_args(args)
     plan = _plan(args, case)
     solver = case.solver
     if args.dt is not None:
         solver = dataclasses.replace(solver, dt=args.dt)
+    # the case's [orbit] table (method = "shooting" with OrbitOptions fields,
+    # e.g. trivial_tol) sets each orbit's Newton; absent: the defaults
+    orbit_options = parse_orbit(case.orbit, f"{case.source} [orbit]")
     ds = run_branch(
         plan.store,
         case.flag,
@@ -212,6 +219,7 @@ def run(args: argparse.Namespace) -> int:
         plan.stop,
         options=solver,
         continuation=plan.options,
+        orbit_options=orbit_options,
         switch=plan.switch,
     )
     figure: list[str] = []
