@@ -98,5 +98,12 @@ def test_switch_at_a_smooth_period_doubling(primary) -> None:
         # 1.5e-6 measured at dt = 0.005 (1e-8 at the automatic, refined dt)
         assert abs(o.trivial_multiplier - 1.0) < 1e-5
     # supercritical: the period-2 orbit nearest the doubling is stable (its
-    # multipliers are the squares of the period-1 pair's, near +1)
+    # multipliers are the squares of the period-1 pair's, near +1) ...
     assert br.points[0].orbit.stable
+    # ... until a complex pair of it leaves the unit circle (abs mu 0.975 at
+    # 30.0288, 1.0008 at 30.0338 measured): a Neimark-Sacker label on the
+    # switched branch, between the points followed back and the start
+    ns = [x for x in br.bifurcations if x.kind == "neimark_sacker"]
+    assert len(ns) == 1 and 30.029 < ns[0].value < 30.035
+    k = ns[0].index
+    assert br.points[k - 1].orbit.stable and not br.points[k].orbit.stable

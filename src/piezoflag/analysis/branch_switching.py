@@ -61,6 +61,7 @@ from piezoflag.analysis.continuation import (
     Branch,
     BranchPoint,
     ContinuationOptions,
+    _detect,
     continue_orbits,
     set_parameter,
 )
@@ -284,20 +285,7 @@ def switch_period_doubling(
         for p in points:
             callback(p)
     fit = _fit_root(points[: len(back) + 1], splits[: len(back) + 1])
-    shift = len(back)
-    bifs = (
-        Bifurcation(
-            kind="period_doubling",
-            value=v_pd,
-            index=0,
-            detail=f"switched from {branch.label!r} (multiplier {mu_pd.real:.4f})",
-        ),
-        *(
-            dataclasses.replace(x, index=x.index + shift)
-            for x in rest.bifurcations
-            if x.index < len(forward)
-        ),
-    )
+    bifs = _labels(branch, (v_pd, mu_pd), points, len(back), rest, len(forward))
     new = Branch(
         param=branch.param,
         method=co.method,
@@ -505,6 +493,51 @@ def _forward(
             break
         out.append((pt, split))
     return out, rest
+
+
+def _labels(
+    branch: Branch,
+    pd: tuple[float, complex],
+    points: Sequence[BranchPoint],
+    shift: int,
+    rest: Branch,
+    n_forward: int,
+) -> tuple[Bifurcation, ...]:
+    """The switched branch's labels: the doubling ``pd`` = (λ_PD, μ) at index
+    0, those between the ``shift`` points followed back and the start, and
+    the continuation ``rest``'s (shifted; ``n_forward`` of its points kept)."""
+    v_pd, mu_pd = pd
+    return (
+        Bifurcation(
+            kind="period_doubling",
+            value=v_pd,
+            index=0,
+            detail=f"switched from {branch.label!r} (multiplier {mu_pd.real:.4f})",
+        ),
+        # the labels between the points followed back towards λ_PD and the
+        # start (the continuation labels only its own steps): the
+        # Neimark–Sacker crossing of the period-2T orbit next to the unforced
+        # flag's doubling lies there (docs/orbits.md §5.5)
+        *(
+            x
+            for i in range(1, shift + 1)
+            for x in _detect(points[i - 1], points[i], i, _midpoint)
+        ),
+        # label k lies between the continuation's points k − 1 and k, its
+        # point 0 being the start: kept while point k is (k ≤ n_forward)
+        *(
+            dataclasses.replace(x, index=x.index + shift)
+            for x in rest.bifurcations
+            if x.index <= n_forward
+        ),
+    )
+
+
+def _midpoint(a: float, b: float) -> float:
+    """The Hopf locator of the labels between switched points: the rest
+    state's growth rate does not change sign between period-2T orbits
+    (they flutter), so it is never called there in practice."""
+    return 0.5 * (a + b)
 
 
 def _fit_root(points: Sequence[BranchPoint], splits: Sequence[float]) -> float:

@@ -584,15 +584,8 @@ def continue_orbits(
         lam_s = (prev.value - start) / (span * direction)
         nxt, iters, t_new = _advance(prob, prev, lam_s, t, ds, co, oo)
         if nxt is not None and _collapsed(nxt, co) and not _collapsed(prev, co, 4.0):
-            # a large step past the Hopf point lands on the rest state: shorten
-            # it, so that the branch is followed down to small amplitudes. The
-            # same happens to a step *away* from the Hopf point from a small
-            # orbit (measured: U* = 12.7 -> 12.865, A = 0.038, Newton slid onto
-            # x = 0, a trivial root of G): the rejected point's tangent is the
-            # rest state's, so the retry keeps the previous one (with it, the
-            # shortened predictor from 12.7 was corrected onto the branch
-            # below, a spurious fold, and the branch ran down to the Hopf
-            # point; docs/orbits.md §3.7)
+            # a step past the Hopf point (or up from a small orbit) lands on the
+            # rest state: shorten it, keep the last tangent (docs/orbits.md §3.7)
             nxt = None
         if nxt is None:
             ds *= 0.5
