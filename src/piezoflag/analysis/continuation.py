@@ -582,10 +582,10 @@ def continue_orbits(
     while len(points) < co.max_points:
         prev = points[-1]
         lam_s = (prev.value - start) / (span * direction)
-        nxt, iters, t = _advance(prob, prev, lam_s, t, ds, co, oo)
+        nxt, iters, t_new = _advance(prob, prev, lam_s, t, ds, co, oo)
         if nxt is not None and _collapsed(nxt, co) and not _collapsed(prev, co, 4.0):
-            # a large step past the Hopf point lands on the rest state: shorten
-            # it, so that the branch is followed down to small amplitudes
+            # a step past the Hopf point (or up from a small orbit) lands on the
+            # rest state: shorten it, keep the last tangent (docs/orbits.md §3.7)
             nxt = None
         if nxt is None:
             ds *= 0.5
@@ -619,6 +619,7 @@ def continue_orbits(
                 b for b in _detect(prev, nxt, len(points), hopf) if b.kind == "hopf"
             ]
             break
+        t = t_new
         points.append(nxt)
         if callback is not None:
             callback(nxt)
