@@ -110,6 +110,11 @@ def _simulate_full(
     return simulate_bdf2(system, step, opts.cycle, x)
 
 
+#: Ends of a run from the mode start that make it start again from the
+#: perturbation (see :func:`simulate`).
+_START_FAILURES = frozenset({Status.BLEW_UP, Status.SINGULAR})
+
+
 def simulate(
     system: FlagSystem | ExactFlagSystem,
     options: SolverOptions | None = None,
@@ -166,7 +171,11 @@ def simulate(
         return _raise_or_return(
             _simulate_full(system, opts, x0, max_steps), raise_on_failure
         )
+    from_mode = x0 is None and opts.start == "mode"
     x0 = _checked_x0(system, opts, x0)
+    from_mode = from_mode and not np.array_equal(
+        x0, system.initial_state(opts.perturbation)
+    )
     step, cycle = opts.step, opts.cycle
     fastest = stability_limit(system)
     auto_dt = default_time_step(system, fastest, step.scheme)
@@ -187,6 +196,18 @@ def simulate(
         auto_dt=auto_dt,
     )
     sol = BACKENDS[step.backend](system, step, cycle, x0)
+    if from_mode and sol.status in _START_FAILURES:
+        # the mode start is an acceleration, never physics: its amplitude
+        # (MODE_START_AMPLITUDE) can lie far above a small cycle and past the
+        # cubic model's range (a heavy flag in water: tip 0.3 against a cycle
+        # of 0.02 blows up at t = 0.4), so the run is redone from the paper's
+        # perturbation, whose answer stands (docs/speed.md §1)
+        return simulate(
+            system,
+            dataclasses.replace(opts, start="perturbation"),
+            raise_on_failure=raise_on_failure,
+            max_steps=max_steps,
+        )
     sol = dataclasses.replace(sol, step_limit=limit)
     if step.backend == "numba" and limit.exceeded:
         # an explicit step beyond the limit: whatever the loop returned
