@@ -153,6 +153,7 @@ def bench_reproduce(verdict: Any, timeout: float = 900.0) -> dict[str, Any]:
             "2",
             "--quiet",
         ]
+        c0 = os.times()
         try:
             wall, p = _run(cmd, timeout)
         except subprocess.TimeoutExpired:
@@ -166,10 +167,19 @@ def bench_reproduce(verdict: Any, timeout: float = 900.0) -> dict[str, Any]:
         cj = Path(d) / "claims.json"
         if cj.exists():
             claims = json.loads(cj.read_text())
+    c1 = os.times()
+    # CPU s of the command and its workers (all reaped when it returns): on
+    # a shared machine the wall time is not the command's own, CPU s / 2 is
+    # the 2-core wall it would take alone with perfect balance (a lower bound)
+    cpu = (c1.children_user - c0.children_user) + (
+        c1.children_system - c0.children_system
+    )
     verdicts = _claim_verdicts(claims)
     out = {
         "command": " ".join(cmd[1:]),
         "wall": wall,
+        "cpu": cpu,
+        "projected_2core_wall": cpu / 2.0,
         "returncode": p.returncode,
         "claims": verdicts,
         "figure_seconds": claims.get("seconds"),
@@ -180,13 +190,13 @@ def bench_reproduce(verdict: Any, timeout: float = 900.0) -> dict[str, Any]:
         ", ".join(f"{k} {v}" for k, v in sorted(verdicts.items())) or "no claims.json"
     )
     print(
-        f"  reproduce: {wall:.1f} s wall, exit {p.returncode}; claims: {summary}  (load {out['load']})",
+        f"  reproduce: {wall:.1f} s wall, {cpu:.1f} CPU s (/2 = {cpu / 2:.1f} s), exit {p.returncode}; claims: {summary}  (load {out['load']})",
         flush=True,
     )
     verdict(
         "piezoflag reproduce (full resolution) <= 60 s on 2 cores",
         wall <= 60.0 and p.returncode == 0,
-        f"{wall:.1f} s, exit {p.returncode}, claims {summary}",
+        f"{wall:.1f} s ({cpu:.1f} CPU s), exit {p.returncode}, claims {summary}",
     )
     return out
 

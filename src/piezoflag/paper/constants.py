@@ -6,7 +6,7 @@ import dataclasses
 import math
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Literal
 
 from piezoflag.case.toml import PAPER_FLAG
 from piezoflag.circuits.switching import Trigger
@@ -70,8 +70,17 @@ class Resolution:
         α grid of Fig. 4 and Q_i values of Fig. 5.
     electrode_grid, electrode_step, electrode_maxfev, electrode_method
         :func:`~piezoflag.electrode.optimize_electrode` settings (the grid
-        ranks the first α's start; each next α of Fig. 4 starts from the
-        previous optimum).
+        ranks the first α's start; with ``"quadratic"`` each next α of Fig. 4
+        starts from the previous optimum, with ``"nelder-mead"`` every α
+        from the grid).
+    electrode_edge
+        With ``electrode_method="quadratic"``: also search every α from the
+        bound s⁻ = 0 (:func:`~piezoflag.paper.optima.electrode_chain`
+        ``edge``) and keep the better optimum.
+    start, extrapolate
+        :class:`~piezoflag.params.options.SolverOptions` ``start`` and
+        ``extrapolate`` of every run of the figures (docs/speed.md §1–§2;
+        "The whole paper").
     beta_xatol
         Tolerance on ln β of the optimal-load searches.
     model
@@ -92,15 +101,35 @@ class Resolution:
     electrode_grid: str = "full"
     electrode_step: float = 0.1
     electrode_maxfev: int = 60
-    # "quadratic" (α-continuation, 16-33 runs per point instead of ~116) loses
-    # the global optimum of the tip-triggered SSHI electrode at α >= 0.3
-    # (measured at FULL: η 4.7 % low at α = 0.5, C7's verdict changes), so the
-    # presets keep the full grid + Nelder-Mead (issue #13, docs/reproduce.md)
+    # "quadratic" (α-continuation) alone loses the global optimum of the
+    # tip-triggered SSHI electrode at α = 0.5 (η 4.7 % low, C7's verdict
+    # changes); with the edge chain beside it, it finds it (issue #13,
+    # docs/reproduce.md "Electrode optimisation", docs/speed.md "The whole paper")
     electrode_method: str = "nelder-mead"
+    electrode_edge: bool = False
     beta_xatol: float = 0.01
     model: str = "cubic"
     n_nodes: int = 24
     jobs: int | None = None
+    start: Literal["perturbation", "mode"] = "mode"
+    extrapolate: bool = True
+
+    def __post_init__(self) -> None:
+        for name, allowed in (
+            ("electrode_method", ("nelder-mead", "quadratic")),
+            ("start", ("perturbation", "mode")),
+        ):
+            if getattr(self, name) not in allowed:
+                raise ValueError(
+                    f"{name} must be one of {', '.join(map(repr, allowed))} "
+                    f"(got {name}={getattr(self, name)!r})."
+                )
+        for name in ("electrode_edge", "extrapolate"):
+            value = getattr(self, name)
+            if not isinstance(value, bool):
+                raise ValueError(
+                    f"{name} must be True or False (got {name}={value!r})."
+                )
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready description (the model only when it is not the paper's,
@@ -112,7 +141,12 @@ class Resolution:
         return d
 
 
-FULL = Resolution(name="full")
+FULL = Resolution(
+    name="full",
+    electrode_grid="predictor",
+    electrode_method="quadratic",
+    electrode_edge=True,
+)
 QUICK = Resolution(
     name="quick",
     t_max=800.0,
@@ -134,8 +168,13 @@ def resolution_flag(res: Resolution) -> FlagParams:
 
 
 def resolution_options(res: Resolution) -> SolverOptions:
-    """The solver options of the figures' runs (``t_max`` of the preset)."""
-    return SolverOptions(t_max=res.t_max)
+    """The solver options of the figures' runs (``t_max``, ``start`` and
+    ``extrapolate`` of the preset)."""
+    return SolverOptions(
+        t_max=res.t_max,
+        start=res.start,
+        extrapolate=res.extrapolate,
+    )
 
 
 @dataclass(frozen=True, kw_only=True)

@@ -413,9 +413,11 @@ def figure_4(res: Resolution = FULL, *, base: FigureBase | None = None) -> Any:
     at the extrema of θ(L) as in the paper, :data:`PAPER_TRIGGER`) the load
     is optimised for the full-length pair (parabolic search on ln β), and the
     electrode [s⁻, s⁺] jointly with β by
-    :func:`~piezoflag.electrode.optimize_electrode` (quadratic trust region),
-    both by continuation along α from the weak-coupling predictor's start
-    (:func:`_fig4_runs`; docs/reproduce.md, "Electrode optimisation").
+    :func:`~piezoflag.electrode.optimize_electrode` (at FULL the quadratic
+    trust region from two starts per α: the previous α's optimum and the
+    bound s⁻ = 0), both by continuation along α from the weak-coupling
+    predictor's start (:func:`_fig4_runs`; docs/reproduce.md, "Electrode
+    optimisation").
     Panel (b) is η_SSHI/η_std − 1.
 
     Beside it, the SSHI optimal electrode is rerun with the own-pair trigger
@@ -487,6 +489,7 @@ def figure_4(res: Resolution = FULL, *, base: FigureBase | None = None) -> Any:
             "maxfev": res.electrode_maxfev,
             "method": res.electrode_method,
             "continuation": "alpha" if res.electrode_method == "quadratic" else "none",
+            "edge": res.electrode_edge and res.electrode_method == "quadratic",
         },
     }
     ds.attrs = dataset_attrs(

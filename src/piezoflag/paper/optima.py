@@ -216,6 +216,12 @@ def electrode_search_notes(ds4: Any) -> list[str]:
                 if cfg.get("continuation") == "alpha"
                 else ""
             )
+            + (
+                "; a second search per alpha starts on the bound s- = 0 at the "
+                "previous optimum's s+ and beta, the better optimum is kept"
+                if cfg.get("edge")
+                else ""
+            )
         )
     except (KeyError, TypeError, ValueError):
         setting = "search settings not recorded in the dataset"
@@ -400,6 +406,7 @@ def electrode_chain(
     grid_step: float,
     maxfev: int,
     method: str,
+    edge: bool = False,
 ) -> list[dict[str, Any]]:
     """Optimal electrode and load for each circuit of ``circuits`` (the same
     circuit at increasing α) by continuation along α.
@@ -408,7 +415,12 @@ def electrode_chain(
     uncoupled cycle ``base`` (ranked on ``grid``); with ``method =
     "quadratic"`` each next α's from the previous optimum (s⁻, s⁺, β) and its
     final state (with ``"nelder-mead"``, the search before issue #13, every α
-    starts from the predictor and the grid). Each search is
+    starts from the predictor and the grid). With ``edge`` (quadratic only)
+    every search starts on the bound s⁻ = 0 instead, at the previous
+    optimum's s⁺ and β (the predictor's at the first α): the *edge chain*
+    that finds the tip-triggered SSHI optimum at s⁻ ≈ 0 of strong coupling,
+    which the continued search from the interior one misses
+    (docs/reproduce.md, "Electrode optimisation"). Each search is
     :func:`~piezoflag.analysis.electrode.optimize_electrode` with ``method``
     and at most ``maxfev`` refinement evaluations. Returns per α ``optimal``
     (the record with ``beta``, ``s_minus``, ``s_plus``, ``n_evaluations``),
@@ -424,6 +436,9 @@ def electrode_chain(
     x0: NDArray[np.float64] | None = None
     for circ in circuits:
         pred = predict_electrode(flag, circ, base=base)
+        if edge:  # on the bound s⁻ = 0, at the last optimum's s⁺ and β
+            sp, b = (pred.s_plus, pred.beta) if start is None else start[1:]
+            start = (0.0, sp, b)
         opt = optimize_electrode(
             flag,
             circ,
@@ -471,8 +486,9 @@ def _task_fig4_chain(
     res: Resolution,
 ) -> list[dict[str, Any]]:
     """One continuation chain along α of Fig. 4 (in a worker process):
-    ``what`` = ``"full"`` (the full-length pair's optimal β) or
-    ``"electrode"`` (the optimal electrode and β)."""
+    ``what`` = ``"full"`` (the full-length pair's optimal β),
+    ``"electrode"`` (the optimal electrode and β) or ``"edge"`` (the same
+    from the bound s⁻ = 0 at every α, :func:`electrode_chain` ``edge``)."""
     from piezoflag.analysis.electrode import coupled_start, predict_electrode
     from piezoflag.paper.constants import resolution_options
 
@@ -490,6 +506,7 @@ def _task_fig4_chain(
         grid_step=res.electrode_step,
         maxfev=res.electrode_maxfev,
         method=res.electrode_method,
+        edge=what == "edge",
     )
 
 
@@ -501,6 +518,19 @@ def _task_own_pair(
 
     rec = {k: v for k, v in best.items() if k != "x_end"}
     return own_pair_optimum(flag, circuit, rec, res, x0=best.get("x_end"))
+
+
+def _better(e: dict[str, Any], edge: dict[str, Any] | None) -> dict[str, Any]:
+    """The electrode chain's or the edge chain's optimum at one α, whichever
+    has the higher η (``n_evaluations``: both searches')."""
+    if edge is None:
+        return e
+    n = e["optimal"]["n_evaluations"] + edge["optimal"]["n_evaluations"]
+    eta, eta_edge = e["optimal"]["efficiency"], edge["optimal"]["efficiency"]
+    win = edge if math.isfinite(eta_edge) and not eta_edge <= eta else e
+    out = dict(win)
+    out["optimal"] = dict(win["optimal"], n_evaluations=n)
+    return out
 
 
 def _merge(full: dict[str, Any], e: dict[str, Any], kind: str) -> dict[str, Any]:
@@ -529,9 +559,11 @@ def fig4_optima(
 ) -> list[dict[str, Any]]:
     """Fig. 4's optima per (α, circuit kind), in that order, by continuation.
 
-    ``chains[kind]`` is the circuit at each α of ``res.alphas_fig4``. Four
+    ``chains[kind]`` is the circuit at each α of ``res.alphas_fig4``. The
     chains along α (:func:`electrode_chain` and :func:`full_pair_chain` per
-    kind) run in parallel (``res.jobs`` workers, the costliest first: SSHI);
+    kind, and with ``res.electrode_edge`` the edge chain, whose optimum
+    replaces the electrode chain's where its η is higher) run in parallel
+    (``res.jobs`` workers, the costliest first: SSHI);
     then the own-pair reruns of the switched circuits' optima
     (:func:`~piezoflag.paper.own_pair.own_pair_optimum`), in parallel, each
     from its tip-trigger optimum's final state. Every chain starts on the one
@@ -550,10 +582,13 @@ def fig4_optima(
     # without continuation each α's electrode search is its own task (the
     # searches are independent, so they balance over the workers)
     cut = res.electrode_method != "quadratic"
+    edge = res.electrode_edge and not cut
     tasks: dict[tuple[str, str, int], list[Circuit]] = {}
     for k in sorted(kinds, key=_is_switched, reverse=True):
         for i, c in enumerate(chains[k] if cut else chains[k][:1]):
             tasks[(k, "electrode", i)] = [c] if cut else chains[k]
+        if edge:
+            tasks[(k, "edge", 0)] = chains[k]
         tasks[(k, "full", 0)] = chains[k]
     done = pmap(
         _task_fig4_chain,
@@ -564,7 +599,14 @@ def fig4_optima(
     for (k, w, _), d in zip(tasks, done, strict=True):
         got.setdefault((k, w), []).extend(d)
     out = [
-        _merge(dict(got[(k, "full")][i]), got[(k, "electrode")][i], k)
+        _merge(
+            dict(got[(k, "full")][i]),
+            _better(
+                got[(k, "electrode")][i],
+                got[(k, "edge")][i] if (k, "edge") in got else None,
+            ),
+            k,
+        )
         for i in range(len(res.alphas_fig4))
         for k in kinds
     ]

@@ -8,9 +8,12 @@ import json
 import math
 
 import numpy as np
+import pytest
 import xarray as xr
 
+from piezoflag.paper.constants import FULL, QUICK, Resolution, resolution_options
 from piezoflag.paper.optima import (
+    _better,
     electrode_search_notes,
     parabolic_max,
     unconverged_electrodes,
@@ -120,3 +123,46 @@ def test_parabolic_max_smooth_and_failed_points() -> None:
 
     u, n = parabolic_max(flat_top, -0.05, 0.15, 0.01)
     assert abs(u - 0.2) < 0.01 and n <= 12
+
+
+def _chain_rec(eta: float, n: int, s_minus: float) -> dict:
+    return {
+        "optimal": {"efficiency": eta, "n_evaluations": float(n), "s_minus": s_minus},
+        "lag_run": 0.1 * s_minus,
+    }
+
+
+def test_better_of_the_two_electrode_chains() -> None:
+    """Fig. 4 keeps, per alpha, the electrode chain's or the edge chain's
+    optimum, whichever has the higher eta (docs/reproduce.md "Electrode
+    optimisation"), and counts both searches' runs; a failed edge search
+    (NaN) never wins, a tie keeps the continued chain. Exact (no run)."""
+    e, edge = _chain_rec(1.0e-4, 20, 0.25), _chain_rec(1.05e-4, 17, 0.0)
+    got = _better(e, edge)
+    assert got["optimal"]["s_minus"] == 0.0 and got["lag_run"] == 0.0
+    assert got["optimal"]["n_evaluations"] == 37.0
+    assert _better(edge, e)["optimal"]["s_minus"] == 0.0
+    assert _better(e, _chain_rec(math.nan, 5, 0.0))["optimal"]["s_minus"] == 0.25
+    assert _better(e, _chain_rec(1.0e-4, 5, 0.0))["optimal"]["s_minus"] == 0.25
+    assert _better(e, None) is e
+    assert e["optimal"]["n_evaluations"] == 20.0  # the inputs are not changed
+
+
+def test_resolution_presets_and_checks() -> None:
+    """The presets run every point with the mode start and the extrapolated
+    approach (docs/speed.md "The whole paper"); FULL searches Fig. 4's
+    electrodes by the alpha-continued quadratic search with the edge chain,
+    QUICK by Nelder-Mead; bad settings are one-line ValueErrors."""
+    for res in (FULL, QUICK):
+        o = resolution_options(res)
+        assert o.start == "mode" and o.extrapolate and o.t_max == res.t_max
+    assert (FULL.electrode_method, FULL.electrode_edge) == ("quadratic", True)
+    assert QUICK.electrode_method == "nelder-mead"
+    for kw, msg in (
+        ({"start": "zero"}, "start must be one of"),
+        ({"electrode_method": "bfgs"}, "electrode_method must be one of"),
+        ({"extrapolate": 1}, "extrapolate must be True or False"),
+        ({"electrode_edge": "yes"}, "electrode_edge must be True or False"),
+    ):
+        with pytest.raises(ValueError, match=msg):
+            Resolution(name="x", **kw)
