@@ -190,10 +190,18 @@ def figure_1d(res: Resolution = FULL, *, base: FigureBase | None = None) -> Any:
     Open circuit is β = 1e4 (≫ 1/ω); α = 0.065; SSHI inverts at the extrema
     of θ(L) with γ = exp(−π/(2 Q_i)), Q_i = 1.9 (ideal inversion). ``base``
     gives the flag, α and Q_i instead (default: the paper's).
+
+    The runs start from the small perturbation whatever ``res.start``: the
+    open-circuit capacitor keeps the DC voltage that the start's transient
+    leaves (its time constant β ≫ t_max): from the mode start it shifted
+    the standard run's v(t) by 1.8 % of its range, from the perturbation
+    start by 4e-5 of the old runs (measured at FULL; docs/speed.md "The
+    whole paper").
     """
     t0 = time.perf_counter()
     b = _base(base)
-    flag, opts = b.flag_at(res), resolution_options(res)
+    flag = b.flag_at(res)
+    opts = dataclasses.replace(resolution_options(res), start="perturbation")
     circs: dict[str, Circuit] = {
         "standard": StandardCircuit(alpha=b.alpha, beta=BETA_OPEN),
         "sshi": SSHICircuit(
