@@ -124,16 +124,12 @@ def test_fig4_both_triggers(quick_dir):
     """Fig. 4: SSHI on the paper's tip trigger, and the own-pair rerun on the
     same optimal electrode (no new search), named in C7 and C10.
 
-    Measured at QUICK: η_pair/η_tip = 1.375, 1.340, 1.660 at α = 0.05, 0.25,
+    Measured at QUICK: η_pair/η_tip = 1.375, 1.340, 1.389 at α = 0.05, 0.25,
     0.5. (Until issue #11 the search ranked only runs inside the old tip-slope
     rule, and at α = 0.5 the full electrode won, where the triggers are one
     signal: ratio 1.000. No run at the paper's point is inside the calibrated
     validity, so the search now ranks every regular run and a partial
-    electrode wins there too. Until the presets' mode start and extrapolation
-    (issue #13, docs/speed.md "The whole paper") the ratio at α = 0.5 was
-    1.389: the 12-evaluation Nelder–Mead path there depends on η at its
-    vertices to 1e-5, and it now ends on [0.425, 0.925] with a 7.7 % higher
-    tip-trigger η instead of [0.382, 0.949].) Δθ over [0.325, 0.825]
+    electrode wins there too.) Δθ over [0.325, 0.825]
     lags θ(L) by 0.398 rad on the uncoupled cycle. Tolerance ±0.05 on the
     ratios (flat optima; the electrode search stops at 12 evaluations), 0.005
     rad on the lag (a property of the uncoupled cycle alone).
@@ -146,7 +142,7 @@ def test_fig4_both_triggers(quick_dir):
     np.testing.assert_array_equal(ds.pair_s_plus.values, opt.s_plus.values)
     r = ds.pair_efficiency.values / opt.efficiency.values
     assert np.all(r >= 0.999)  # its β search starts at the tip trigger's β
-    np.testing.assert_allclose(r, [1.375, 1.340, 1.660], atol=0.05)
+    np.testing.assert_allclose(r, [1.375, 1.340, 1.389], atol=0.05)
     np.testing.assert_allclose(ds.lag_predictor.values, 0.398, atol=0.005)
     claims = {c.id: c for c in evaluate_claims({"4": ds})}
     for cid in ("C7", "C10"):

@@ -79,8 +79,8 @@ class Resolution:
         ``edge``) and keep the better optimum.
     start, extrapolate
         :class:`~piezoflag.params.options.SolverOptions` ``start`` and
-        ``extrapolate`` of every run of the figures (docs/speed.md §1–§2;
-        "The whole paper").
+        ``extrapolate`` of every cubic-model run of the figures (docs/speed.md
+        §1–§2, "The whole paper"; Fig. 1(d) keeps the perturbation start).
     beta_xatol
         Tolerance on ln β of the optimal-load searches.
     model
@@ -111,7 +111,7 @@ class Resolution:
     model: str = "cubic"
     n_nodes: int = 24
     jobs: int | None = None
-    start: Literal["perturbation", "mode"] = "mode"
+    start: Literal["perturbation", "mode"] = "perturbation"
     extrapolate: bool = True
 
     def __post_init__(self) -> None:
@@ -168,8 +168,11 @@ def resolution_flag(res: Resolution) -> FlagParams:
 
 
 def resolution_options(res: Resolution) -> SolverOptions:
-    """The solver options of the figures' runs (``t_max``, ``start`` and
-    ``extrapolate`` of the preset)."""
+    """The solver options of the figures' runs (``t_max``, and for the cubic
+    model ``start`` and ``extrapolate`` of the preset: the full model's BDF2
+    loop has neither, so its runs keep the defaults)."""
+    if res.model != "cubic":
+        return SolverOptions(t_max=res.t_max)
     return SolverOptions(
         t_max=res.t_max,
         start=res.start,

@@ -149,13 +149,20 @@ def test_better_of_the_two_electrode_chains() -> None:
 
 
 def test_resolution_presets_and_checks() -> None:
-    """The presets run every point with the mode start and the extrapolated
-    approach (docs/speed.md "The whole paper"); FULL searches Fig. 4's
+    """The presets run every point with the extrapolated approach, from the
+    perturbation start (the mode start blows up on an own heavy flag in
+    water, docs/speed.md "The whole paper"); FULL searches Fig. 4's
     electrodes by the alpha-continued quadratic search with the edge chain,
     QUICK by Nelder-Mead; bad settings are one-line ValueErrors."""
     for res in (FULL, QUICK):
         o = resolution_options(res)
-        assert o.start == "mode" and o.extrapolate and o.t_max == res.t_max
+        assert o.start == "perturbation" and o.extrapolate
+        assert o.t_max == res.t_max
+    o = resolution_options(Resolution(name="x", start="mode"))
+    assert o.start == "mode"
+    # the full model's BDF2 loop has neither option: its runs keep the defaults
+    o = resolution_options(Resolution(name="x", model="full", start="mode"))
+    assert o.start == "perturbation" and not o.extrapolate
     assert (FULL.electrode_method, FULL.electrode_edge) == ("quadratic", True)
     assert QUICK.electrode_method == "nelder-mead"
     for kw, msg in (
