@@ -103,7 +103,8 @@ class Resolution:
     electrode_maxfev: int = 60
     # "quadratic" (α-continuation) alone loses the global optimum of the
     # tip-triggered SSHI electrode at α = 0.5 (η 4.7 % low, C7's verdict
-    # changes); with the edge chain beside it, it finds it (issue #13,
+    # changes); with the edge chain beside it, η is within 5.3e-4 of the old
+    # optimum there, and higher at α = 0.2-0.4 (FULL uses both; issue #13,
     # docs/reproduce.md "Electrode optimisation", docs/speed.md "The whole paper")
     electrode_method: str = "nelder-mead"
     electrode_edge: bool = False
