@@ -10,7 +10,7 @@ the error is |η − η_ref|/η_ref against the converged reference (``_common``
 
 * piezoflag: ``limit_cycle`` with its defaults (automatic Δt, n_q = 6N) and,
   where the package has them, the extrapolation of the transient and the
-  Lawson step (``scheme="lawson"``, docs/speed.md §4), alone and together;
+  Lawson step (``scheme="lawson"``, docs/speed.md §5), alone and together;
   the fastest setting that meets η within 1e-4 is the one compared, by name;
 * SciPy: ``solve_ivp`` DOP853 on the NumPy RHS at the loosest rtol meeting
   η within 1e-4 (:func:`baseline_scipy.rtol_scan`), plus RK45/LSODA at that
@@ -44,7 +44,7 @@ QUICK_PROBE_S = 15.0
 def piezoflag_configs() -> dict[str, SolverOptions]:
     """piezoflag's settings measured per point: its defaults and, where the
     package has the options, the extrapolation of the transient and the
-    Lawson step for switched runs (docs/speed.md §2, §4), alone and together
+    Lawson step for switched runs (docs/speed.md §2, §5), alone and together
     (all with the baselines' start, ``SolverOptions().start``)."""
     fields = SolverOptions.__dataclass_fields__
     out = {"defaults": SolverOptions()}

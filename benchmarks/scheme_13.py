@@ -11,7 +11,7 @@ error against the converged reference (``benchmarks/reference_fig2.json``),
 the energy balance residual, and the switch times of the last cycle against
 a fine-Δt RK4 run (Δt = 0.004, the same start and stop rule). ``--scipy``
 adds the plain path, ``solve_ivp`` DOP853 at rtol 1e-6, as a cross-check.
-docs/speed.md §4.
+docs/speed.md §5.
 """
 
 # ruff: noqa: E501

@@ -48,7 +48,7 @@ def linear_block(system: FlagSystem, scheme: str) -> NDArray[np.float64]:
     """The linear part that the step takes exactly: for ``scheme="lawson"``
     the structural block of :func:`~piezoflag.model.stability.linear_system`
     without the circuits, (q, q̇)' = [[0, I], [−K/m, −C_d/m]] (q, q̇)
-    (docs/speed.md §4); an empty (0, 0) block for the plain RK4 step."""
+    (docs/speed.md §5); an empty (0, 0) block for the plain RK4 step."""
     if scheme != "lawson":
         return np.zeros((0, 0))
     n = system.flag.n_modes

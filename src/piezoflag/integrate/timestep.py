@@ -50,7 +50,7 @@ __all__ = [
 DT_NO_SWITCH = 0.03
 DT_SWITCHING = 0.008
 #: The switched runs' step with ``SolverOptions(scheme="lawson")``, which
-#: carries the ringing that each switch excites exactly (docs/speed.md §4):
+#: carries the ringing that each switch excites exactly (docs/speed.md §5):
 #: SSHI η within 1.2e-5 of the reference at β = 0.1 … 30 (0.024: 3.3e-5).
 DT_SWITCHING_LAWSON = 0.02
 #: Fraction of the stability limit taken when the accuracy-based step exceeds
@@ -213,7 +213,7 @@ def default_time_step(
         The fastest time scale, if already computed (:func:`stability_limit`).
     scheme
         ``SolverOptions.scheme``: with ``"lawson"`` (the ringing that a switch
-        excites carried exactly, docs/speed.md §4) a switched system starts
+        excites carried exactly, docs/speed.md §5) a switched system starts
         from :data:`DT_SWITCHING_LAWSON` instead of 0.008 (the same caps).
 
     Examples

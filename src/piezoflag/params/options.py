@@ -83,7 +83,7 @@ class SolverOptions:
         small (hence Δt = 0.008 for SSHI), the Lawson step carries it exactly,
         so with ``dt=None`` a switched run takes Δt = 0.02 instead of 0.008
         (:data:`~piezoflag.integrate.timestep.DT_SWITCHING_LAWSON`).
-        Only the numba backend of the cubic model; docs/speed.md §4.
+        Only the numba backend of the cubic model; docs/speed.md §5.
 
     Examples
     --------

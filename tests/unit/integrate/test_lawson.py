@@ -1,5 +1,5 @@
 """The Lawson (integrating-factor) RK4 step, ``SolverOptions(scheme="lawson")``
-(issue #13, docs/speed.md §4): its validation, its parts (the propagator, the
+(issue #13, docs/speed.md §5): its validation, its parts (the propagator, the
 linear block) and a switched run against a fine-step RK4 reference at small N."""
 
 from __future__ import annotations
@@ -100,7 +100,7 @@ def _last_switch_phases(lc: pf.LimitCycle) -> np.ndarray:
 
 
 def test_sshi_against_a_fine_rk4_run(paper_flag_tiny: pf.FlagParams) -> None:
-    """SSHI at N = 6 (docs/speed.md §4): the Lawson step at its automatic
+    """SSHI at N = 6 (docs/speed.md §5): the Lawson step at its automatic
     Δt = 0.02 against RK4 at Δt = 0.004 (the fine-step reference, 5th-order
     local error ~6e-10 of its own), the same start and stop rule. Measured:
     η within 1.9e-7, switch phases within 1.6e-8 of the period; tolerances

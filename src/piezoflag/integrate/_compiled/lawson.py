@@ -1,5 +1,5 @@
 """The Lawson (integrating-factor) RK4 step: the flag's linear structural part
-exactly, the rest by the classical RK4 (docs/speed.md §4).
+exactly, the rest by the classical RK4 (docs/speed.md §5).
 
 The state splits as x' = A x + N(x), A the linear structural operator on
 (q, q̇) (:func:`piezoflag.model.stability.linear_system` without the circuits:

@@ -170,7 +170,7 @@ def integrate(
     """Integrate from ``x0`` until saturation, blow-up, decay or ``t_max``.
 
     ``lw`` is the :class:`~.lawson.Lawson` state of the Lawson step, or
-    ``None`` for the classical RK4 step (StepOptions.scheme, docs/speed.md §4).
+    ``None`` for the classical RK4 step (StepOptions.scheme, docs/speed.md §5).
     Each is its own specialisation: numba prunes the ``lw is None`` branches,
     so the RK4 loop compiles and runs without the Lawson code, as before it,
     and the functions that take ``opts`` are shared by both.
