@@ -163,7 +163,12 @@ def test_q_i_19_table() -> None:
 # Coupled flag (CIRCUITS.md §1.4; RESONANT.md §8)
 # ---------------------------------------------------------------------------
 
-COUPLED_OPTS = SolverOptions(dt=0.01, t_max=800.0, saturation_tol=1e-6)
+# t_max 2000: at alpha = 0.3 the rectified SSHI's harvested power still drifts
+# by 8e-6 per cycle (falling 2.2 % a cycle) when the storage corrections end,
+# and the final plain leg (analysis/storage.py) needs ~100 more cycles to meet
+# saturation_tol = 1e-6 (measured; before the stationarity test refused
+# monotone approaches, that run was labelled STATIONARY at t = 800 instead)
+COUPLED_OPTS = SolverOptions(dt=0.01, t_max=2000.0, saturation_tol=1e-6)
 
 
 def _dc_set(alpha: float) -> dict[str, object]:
