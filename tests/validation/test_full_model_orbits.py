@@ -14,7 +14,9 @@
   monodromy is tests/validation/test_orbit_shooting.py.
 * The trivial multiplier is measured: BDF2 restarted at the section is no
   exact flow map, so it is 1 + O(Δt³) (6.3e-6 at Δt = 0.01, 7.8e-7 at 0.005),
-  never exactly 1; with the SSHI switch 1 − O(Δt) (1.4e-2, 7.4e-3).
+  never exactly 1; with the SSHI switch 1 − 2.0e-4, 1 − 7.1e-5 (it was
+  1 − O(Δt), 1.4e-2 and 7.4e-3, before the period map handed the restart the
+  cubic's velocity and regridded after each event: docs/full_model.md §9.1).
 """
 
 from __future__ import annotations
@@ -66,11 +68,12 @@ def test_orbit_matches_limit_cycle(pairs: tuple[ElectrodePair, ...]) -> None:
 def test_sshi_orbit() -> None:
     """Ideal SSHI (α = 0.1, β = 1, Q_i = 1.9) at Δt = 0.005: the orbit switches
     twice per period and matches ``limit_cycle`` (A to 2e-6, f to 1e-6, η to
-    1e-9; measured 1.07e-6, 2.1e-7, 3e-11); the monodromy is step-independent
-    (ε = 1e-5 against 1e-6: 1.5e-5). The trivial multiplier is 1 − 7.4e-3
-    (1 − 1.4e-2 at Δt = 0.01): O(Δt), the BDF2 solution's dependence on
-    where the switch falls inside its step, not a failure of the
-    differences (the cubic model's RK4 gets 1e-11 with saltation)."""
+    1e-9; measured 1.39e-6, 6.0e-7, 1e-11); the monodromy is step-independent
+    (ε = 1e-5 against 1e-6). The trivial multiplier is 1 − 7.06e-5
+    (1 − 2.0e-4 at Δt = 0.01; docs/full_model.md §9.1): the period map is
+    smooth in the start's phase to that level (it was 1 − 7.4e-3, O(Δt),
+    before the event velocity and the regridding); tolerance 1e-4, 1.4× the
+    measured value, an order below the old error."""
     from piezoflag import SSHICircuit
 
     pairs = (ElectrodePair(circuit=SSHICircuit(alpha=0.1, beta=1.0, q_i=1.9)),)
@@ -82,8 +85,9 @@ def test_sshi_orbit() -> None:
     assert abs(cyc.amplitude - lc.amplitude) < 2e-6
     assert abs(cyc.frequency - lc.frequency) < 1e-6
     assert abs(cyc.efficiency - lc.efficiency) < 1e-9
-    assert 1e-3 < abs(orb.trivial_multiplier - 1.0) < 2e-2
-    assert orb.max_multiplier < 0.5  # measured 0.363
+    # measured −7.06e-5 (N = 12, Δt = 0.005); −7.4e-3 before §9.1's fix
+    assert 0.0 < abs(orb.trivial_multiplier - 1.0) < 1e-4
+    assert orb.max_multiplier < 0.5  # measured 0.3626
     pm = FullPeriodMap(orb.system, 0.005)  # type: ignore[arg-type]
     n = round(orb.period / orb.dt)
     old = fo.FD_STEP

@@ -8,6 +8,15 @@ alone, never of a step history. Every circuit event is handled as in the time
 loop (the step redone to the event, the jump, the history restarted), so a
 perturbed start moves the switch times with it: a finite-difference monodromy
 of this map carries the saltation matrices implicitly.
+
+Two things differ from the loop after an event, so that the map is smooth in
+the start's phase (docs/full_model.md §9.1; the loop is unchanged): the
+velocity handed to the restart is the derivative of the cubic through the
+redone step's end and the three history nodes (the scheme's own is the
+quadratic's, whose O(τ(τ + h)) error depends on where the event falls in its
+step), and the steps after the event are a fresh uniform grid from the event
+to ``t_end`` (not the remainder of the old grid, whose first step's length
+again depends on that position).
 """
 
 from __future__ import annotations
@@ -37,6 +46,36 @@ ShootDiscrete = namedtuple("ShootDiscrete", "mode pr sw ev")
 #: Statuses of :func:`bdf2_period_map`.
 SHOOT_OK = 0
 SHOOT_NEWTON = 1
+
+
+@jit
+def _event_velocity(t1: float, hist: Any, xn: Any, n: int) -> None:  # pragma: no cover
+    """θ_t in ``xn`` ← the derivative at t1 of the cubic through θ(t1) (in
+    ``xn``) and the history nodes (docs/full_model.md §9.1): O(h³), against
+    the step's O(τ(τ + h)) quadratic one."""
+    nd = np.empty(4)
+    nd[0] = t1
+    for j in range(3):
+        nd[j + 1] = hist.t[j]
+    w = np.zeros(4)
+    for j in range(1, 4):
+        w[0] += 1.0 / (t1 - nd[j])
+    for i in range(1, 4):  # the Lagrange basis' derivatives at node 0
+        num = 1.0
+        den = 1.0
+        for j in range(4):
+            if j != i:
+                den *= nd[i] - nd[j]
+                if j != 0:
+                    num *= t1 - nd[j]
+        w[i] = num / den
+    for i in range(n):
+        xn[n + i] = (
+            w[0] * xn[i]
+            + w[1] * hist.th[0, i]
+            + w[2] * hist.th[1, i]
+            + w[3] * hist.th[2, i]
+        )
 
 
 @jit
@@ -76,10 +115,13 @@ def bdf2_period_map(
     t = 0.0
     if not restart(x, dt, t, st.mode, model, ws, hist, k1, aux):
         return SHOOT_NEWTON, 0, x, k1
+    # the grid: t0 + k·hg, k = 0 … n_tot (restarted at each event)
+    t0 = 0.0
+    n_tot = n_steps
     n_done = 0
     grid_next = h_grid
     n_ev = 0
-    while n_done < n_steps:
+    while n_done < n_tot:
         h = substep(grid_next - t, st.mode, model)
         if not _advance(h, sp, st.mode, model, ws, hist, opts):
             return SHOOT_NEWTON, n_ev, x, k1
@@ -89,6 +131,7 @@ def bdf2_period_map(
             if t_ev > 1e-14 * h:
                 if not _advance(t_ev, sp, st.mode, model, ws, hist, opts):
                     return SHOOT_NEWTON, n_ev, x, k1
+                _event_velocity(t + t_ev, hist, xn, n)
             else:
                 for i in range(m):
                     xn[i] = x[i]
@@ -102,6 +145,16 @@ def bdf2_period_map(
         for i in range(m):
             x[i] = xn[i]
         if jumped:
+            # a fresh uniform grid from the event to t_end, steps ≤ h_grid
+            n_tot = max(int(np.ceil((t_end - t) / h_grid - 1e-9)), 1)
+            t0 = t
+            dt = (t_end - t) / n_tot
+            n_done = 0
+            grid_next = t0 + dt
+            if dt <= 1e-9 * h_grid:  # the event is at t_end itself
+                t = t_end
+                n_done = n_tot
+                dt = h_grid
             if not restart(x, dt, t, st.mode, model, ws, hist, k1, aux):
                 return SHOOT_NEWTON, n_ev, x, k1
         else:
@@ -110,11 +163,11 @@ def bdf2_period_map(
                 k1[i] = k1n[i]
             for i in range(aux.size):
                 aux[i] = auxn[i]
-        if abs(grid_next - t) <= 1e-9 * h_grid:
-            # on the grid: pin t to k·h exactly (no drift of the period)
+        if not jumped and abs(grid_next - t) <= 1e-9 * dt:
+            # on the grid: pin t to t0 + k·hg exactly (no drift of the period)
             n_done += 1
-            t = n_done * h_grid
-            grid_next = (n_done + 1) * h_grid
+            t = t0 + n_done * dt
+            grid_next = t0 + (n_done + 1) * dt
     # ẋ at the end from the exact acceleration (the Taylor start computes it)
     if not restart(x, dt, t, st.mode, model, ws, hist, k1, aux):
         return SHOOT_NEWTON, n_ev, x, k1
