@@ -69,7 +69,7 @@ def test_sshi_orbit() -> None:
     """Ideal SSHI (α = 0.1, β = 1, Q_i = 1.9) at Δt = 0.005: the orbit switches
     twice per period and matches ``limit_cycle`` (A to 2e-6, f to 1e-6, η to
     1e-9; measured 1.39e-6, 6.0e-7, 1e-11); the monodromy is step-independent
-    (ε = 1e-5 against 1e-6). The trivial multiplier is 1 − 7.06e-5
+    (ε = 1e-5 against 1e-6: 1.2e-5). The trivial multiplier is 1 − 7.06e-5
     (1 − 2.0e-4 at Δt = 0.01; docs/full_model.md §9.1): the period map is
     smooth in the start's phase to that level (it was 1 − 7.4e-3, O(Δt),
     before the event velocity and the regridding); tolerance 1e-4, 1.4× the

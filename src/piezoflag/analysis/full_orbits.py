@@ -30,10 +30,11 @@ compiled BDF2 scheme instead, so here:
 The trivial multiplier is measured, never set: BDF2 with a Taylor start is
 not the exact time-T map of any flow, so it differs from 1 by the scheme's
 phase error: 6.3e-6 and 7.8e-7 at Δt = 0.01 and 0.005 without a circuit
-(1.1e-5 and 2.0e-6 with the standard circuit at α = 0.5); with a switched
-circuit 1.4e-2 and 7.4e-3 (O(Δt): the BDF2 solution depends on where a
-switch falls inside its step, at O(Δt²), and a shift along the orbit moves
-that position by a fraction of a step).
+(1.1e-5 and 2.0e-6 with the standard circuit at α = 0.5); with the SSHI
+switch 2.0e-4 and 7.1e-5, since the period map hands the restart after an
+event the cubic's velocity and lays a fresh grid from the event (it was
+O(Δt), 1.4e-2 and 7.4e-3: the map's error depended at O(Δt²) on where the
+switch falls inside its step; docs/full_model.md §9.1).
 """
 
 from __future__ import annotations
