@@ -82,7 +82,9 @@ def _event_velocity(t1: float, hist: Any, xn: Any, n: int) -> None:  # pragma: n
 def bdf2_period_map(
     x0: Any, t_end: float, n_steps: int, model: Any, opts: Any, st: Any
 ) -> tuple[int, int, Any, Any]:  # pragma: no cover - compiled
-    """Integrate ``x0`` from t = 0 to ``t_end`` in ``n_steps`` equal steps.
+    """Integrate ``x0`` from t = 0 to ``t_end`` in ``n_steps`` equal steps
+    h, each event's step redone to it and followed by ⌈(t_end − t_e)/h⌉ equal
+    steps to ``t_end`` (docs/full_model.md §9.1).
 
     ``st`` (mode, pr, sw, ev) is updated in place to the discrete state at
     ``t_end`` (the law's times counted from 0). ``opts`` is a
