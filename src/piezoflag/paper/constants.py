@@ -17,6 +17,7 @@ from piezoflag.params.options import SolverOptions
 if TYPE_CHECKING:  # only for annotations: the readers are imported on use
     from piezoflag.case.device import Device
     from piezoflag.case.toml import Case
+    from piezoflag.circuits.base import CircuitParams
 
 __all__ = [
     "ALPHA_EXP",
@@ -81,6 +82,12 @@ class Resolution:
         :class:`~piezoflag.params.options.SolverOptions` ``start`` and
         ``extrapolate`` of every cubic-model run of the figures (docs/speed.md
         §1–§2, "The whole paper"; Fig. 1(d) keeps the perturbation start).
+    scheme
+        :class:`~piezoflag.params.options.SolverOptions` ``scheme`` of the
+        cubic model's *switched* runs (SSHI circuits; docs/speed.md §5, "The
+        whole paper"): ``"lawson"`` takes them at Δt = 0.02 instead of
+        0.008. The runs without a switching circuit and every full-model
+        run keep ``"rk4"`` (:func:`resolution_options`).
     beta_xatol
         Tolerance on ln β of the optimal-load searches.
     model
@@ -114,11 +121,13 @@ class Resolution:
     jobs: int | None = None
     start: Literal["perturbation", "mode"] = "perturbation"
     extrapolate: bool = True
+    scheme: Literal["rk4", "lawson"] = "rk4"
 
     def __post_init__(self) -> None:
         for name, allowed in (
             ("electrode_method", ("nelder-mead", "quadratic")),
             ("start", ("perturbation", "mode")),
+            ("scheme", ("rk4", "lawson")),
         ):
             if getattr(self, name) not in allowed:
                 raise ValueError(
@@ -139,6 +148,8 @@ class Resolution:
         d = dataclasses.asdict(self)
         if self.model == "cubic":
             del d["model"], d["n_nodes"]
+        if self.scheme == "rk4":  # as before the field existed: data reused
+            del d["scheme"]
         return d
 
 
@@ -168,16 +179,28 @@ def resolution_flag(res: Resolution) -> FlagParams:
     return dataclasses.replace(PAPER_FLAG, n_modes=res.n_modes)
 
 
-def resolution_options(res: Resolution) -> SolverOptions:
+def resolution_options(
+    res: Resolution, circuit: CircuitParams | None = None
+) -> SolverOptions:
     """The solver options of the figures' runs (``t_max``, and for the cubic
     model ``start`` and ``extrapolate`` of the preset: the full model's BDF2
-    loop has neither, so its runs keep the defaults)."""
+    loop has neither, so its runs keep the defaults).
+
+    ``circuit``: the circuit of the run's pair; a switching one gets the
+    preset's ``scheme`` (docs/speed.md §5: the Lawson step only lengthens
+    the switched runs' step), any other run (``None``: no pair, the
+    uncoupled flag) keeps ``"rk4"``.
+    """
     if res.model != "cubic":
         return SolverOptions(t_max=res.t_max)
+    # the automaton's switch law is what arms triggers (HybridCircuit.is_switched);
+    # whether there is one does not depend on U* or the pair's length
+    switched = circuit is not None and circuit.hybrid(u_star=1.0, ell=1.0).is_switched
     return SolverOptions(
         t_max=res.t_max,
         start=res.start,
         extrapolate=res.extrapolate,
+        scheme=res.scheme if switched else "rk4",
     )
 
 

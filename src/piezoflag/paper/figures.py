@@ -184,6 +184,11 @@ def _task_series(
     return rec, ser
 
 
+def _open_circuit_options(res: Resolution, circuit: Circuit) -> SolverOptions:
+    """Fig. 1(d)'s options: the preset's, from the perturbation start."""
+    return dataclasses.replace(resolution_options(res, circuit), start="perturbation")
+
+
 def figure_1d(res: Resolution = FULL, *, base: FigureBase | None = None) -> Any:
     """Fig. 1(d): v(t) and θ(L,t), standard and SSHI in open circuit.
 
@@ -201,16 +206,14 @@ def figure_1d(res: Resolution = FULL, *, base: FigureBase | None = None) -> Any:
     t0 = time.perf_counter()
     b = _base(base)
     flag = b.flag_at(res)
-    opts = dataclasses.replace(resolution_options(res), start="perturbation")
     circs: dict[str, Circuit] = {
         "standard": StandardCircuit(alpha=b.alpha, beta=BETA_OPEN),
         "sshi": SSHICircuit(
             alpha=b.alpha, beta=BETA_OPEN, q_i=b.q_i, trigger=PAPER_TRIGGER
         ),
     }
-    out = pmap(
-        _task_series, [(flag, c, opts, 3, 1500) for c in circs.values()], res.jobs
-    )
+    tasks = [(flag, c, _open_circuit_options(res, c), 3, 1500) for c in circs.values()]
+    out = pmap(_task_series, tasks, res.jobs)
     xr = import_xarray()
     names = list(circs)
     ds = xr.Dataset(
@@ -283,7 +286,7 @@ def figure_2(res: Resolution = FULL, *, base: FigureBase | None = None) -> Any:
             flag,
             c,
             (0.1, 30.0),
-            opts,
+            resolution_options(res, c),
             n_seed=res.n_beta_fig2,
             xatol=res.beta_xatol,
             workers=res.jobs,
@@ -365,9 +368,13 @@ def figure_3(res: Resolution = FULL, *, base: FigureBase | None = None) -> Any:
     """
     t0 = time.perf_counter()
     bb = _base(base)
-    flag, opts = bb.flag_at(res), resolution_options(res)
+    flag = bb.flag_at(res)
     circs = [_circuit(k, a, b, bb.q_i, bb.gamma) for k, a, b in FIG3_RUNS]
-    out = pmap(_task_series, [(flag, c, opts, 2, 1200) for c in circs], res.jobs)
+    out = pmap(
+        _task_series,
+        [(flag, c, resolution_options(res, c), 2, 1200) for c in circs],
+        res.jobs,
+    )
     xr = import_xarray()
     labels = [f"{k}_a{a:g}" for k, a, _ in FIG3_RUNS]
     keys = (
@@ -537,7 +544,7 @@ def figure_5(res: Resolution = FULL, *, base: FigureBase | None = None) -> Any:
             flag,
             c,
             (0.3, 60.0),
-            opts,
+            resolution_options(res, c),
             n_seed=res.n_beta_fig5,
             xatol=res.beta_xatol,
             workers=res.jobs,

@@ -492,7 +492,7 @@ def _task_fig4_chain(
     from piezoflag.analysis.electrode import coupled_start, predict_electrode
     from piezoflag.paper.constants import resolution_options
 
-    opts = resolution_options(res)
+    opts = resolution_options(res, circuits[0])  # one circuit kind per chain
     if what == "full":
         pred = predict_electrode(flag, circuits[0], base=uncoupled)
         x0 = coupled_start(uncoupled, flag, 1)

@@ -59,8 +59,8 @@ def own_pair_optimum(
     """
     from scipy.optimize import minimize_scalar
 
-    opts = resolution_options(res)
     circ = dataclasses.replace(circuit, trigger=OWN_PAIR_TRIGGER)
+    opts = resolution_options(res, circ)
     runs: dict[float, LimitCycle] = {}
     state = [x0]
 

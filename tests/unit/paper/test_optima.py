@@ -11,6 +11,8 @@ import numpy as np
 import pytest
 import xarray as xr
 
+from piezoflag.circuits.sshi import SSHICircuit
+from piezoflag.circuits.standard import StandardCircuit
 from piezoflag.paper.constants import FULL, QUICK, Resolution, resolution_options
 from piezoflag.paper.optima import (
     _better,
@@ -173,3 +175,24 @@ def test_resolution_presets_and_checks() -> None:
     ):
         with pytest.raises(ValueError, match=msg):
             Resolution(name="x", **kw)
+
+
+def test_resolution_scheme_only_for_switched_cubic_runs() -> None:
+    """``Resolution.scheme`` reaches only the cubic model's switched runs: the
+    Lawson step lengthens only the SSHI step (docs/speed.md §5), the full
+    model refuses it, and the uncoupled flag and the standard load keep RK4
+    (docs/speed.md "The whole paper"); a bad value is a one-line ValueError."""
+    std = StandardCircuit(alpha=0.065, beta=1.0)
+    sshi = SSHICircuit(alpha=0.065, beta=1.0, q_i=1.9, trigger="tip")
+    lawson = Resolution(name="x", scheme="lawson")
+    assert resolution_options(lawson, sshi).scheme == "lawson"
+    assert resolution_options(lawson, std).scheme == "rk4"
+    assert resolution_options(lawson).scheme == "rk4"
+    full = Resolution(name="x", model="full", scheme="lawson")
+    assert resolution_options(full, sshi).scheme == "rk4"
+    assert resolution_options(Resolution(name="x"), sshi).scheme == "rk4"
+    # "rk4" leaves the preset's description as before the field existed
+    assert "scheme" not in Resolution(name="x").to_dict()
+    assert lawson.to_dict()["scheme"] == "lawson"
+    with pytest.raises(ValueError, match="scheme must be one of 'rk4', 'lawson'"):
+        Resolution(name="x", scheme="euler")  # type: ignore[arg-type]
