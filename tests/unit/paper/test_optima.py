@@ -191,6 +191,9 @@ def test_resolution_scheme_only_for_switched_cubic_runs() -> None:
     full = Resolution(name="x", model="full", scheme="lawson")
     assert resolution_options(full, sshi).scheme == "rk4"
     assert resolution_options(Resolution(name="x"), sshi).scheme == "rk4"
+    # the presets keep RK4: with the Lawson step Figs. 3-5 move by more than
+    # the 1e-4 tolerance of "The whole paper" and QUICK's C7 verdict changes
+    assert FULL.scheme == QUICK.scheme == "rk4"
     # "rk4" leaves the preset's description as before the field existed
     assert "scheme" not in Resolution(name="x").to_dict()
     assert lawson.to_dict()["scheme"] == "lawson"
