@@ -17,7 +17,7 @@ from piezoflag.params.options import SolverOptions
 if TYPE_CHECKING:  # only for annotations: the readers are imported on use
     from piezoflag.case.device import Device
     from piezoflag.case.toml import Case
-    from piezoflag.circuits.base import CircuitParams
+    from piezoflag.circuits.registry import Circuit
 
 __all__ = [
     "ALPHA_EXP",
@@ -180,7 +180,7 @@ def resolution_flag(res: Resolution) -> FlagParams:
 
 
 def resolution_options(
-    res: Resolution, circuit: CircuitParams | None = None
+    res: Resolution, circuit: Circuit | None = None
 ) -> SolverOptions:
     """The solver options of the figures' runs (``t_max``, and for the cubic
     model ``start`` and ``extrapolate`` of the preset: the full model's BDF2
