@@ -37,13 +37,16 @@ GNU_TIME = shutil.which("time", path="/usr/bin:/bin")
 
 
 def _run(
-    cmd: list[str], timeout: float = 600.0
+    cmd: list[str], timeout: float = 600.0, extra: dict[str, str] | None = None
 ) -> tuple[float, subprocess.CompletedProcess[str]]:
     t0 = time.perf_counter()
-    p = subprocess.run(
-        cmd, capture_output=True, text=True, timeout=timeout, env=dict(os.environ)
-    )
+    env = dict(os.environ) | (extra or {})
+    p = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, env=env)
     return time.perf_counter() - t0, p
+
+
+def _best_wall(cmd: list[str], repeats: int, extra: dict[str, str] | None) -> float:
+    return min(_run(cmd, extra=extra)[0] for _ in range(repeats))
 
 
 def _eta(stdout: str) -> float:
@@ -54,7 +57,13 @@ def _eta(stdout: str) -> float:
 
 
 def bench_run_json(verdict: Any, repeats: int = 5) -> dict[str, Any]:
-    """``piezoflag run --json``: warm wall time (best of ``repeats``), peak RSS."""
+    """``piezoflag run --json``: warm wall time (best of ``repeats``), peak RSS,
+    on the ahead-of-time loop (``piezoflag compile`` first unless its module is
+    fresh: docs/speed.md §4), with the JIT's (``PIEZOFLAG_AOT=0``) beside."""
+    from startup import _ensure_compiled
+
+    aot = _ensure_compiled(dict(os.environ))
+    print(f"  ahead-of-time loop: {aot.get('status_before')} before this section", flush=True)
     warm_up, p = _run([PIEZOFLAG, "run", "--json"])  # fills the numba cache
     if p.returncode != 0:
         verdict(
@@ -80,7 +89,21 @@ def bench_run_json(verdict: Any, repeats: int = 5) -> dict[str, Any]:
             if line.startswith("MAXRSS_KB"):
                 rss = float(line.split()[1]) / 1024.0
     best = min(times)
+    jit = {"PIEZOFLAG_AOT": "0"}
+    _run([PIEZOFLAG, "run", "--json"], extra=jit)
+    jit_best = _best_wall([PIEZOFLAG, "run", "--json"], repeats, jit)
+    jit_rss = math.nan
+    if GNU_TIME:
+        _t, pj = _run(
+            [GNU_TIME, "-f", "MAXRSS_KB %M", PIEZOFLAG, "run", "--json"], extra=jit
+        )
+        for line in pj.stderr.splitlines():
+            if line.startswith("MAXRSS_KB"):
+                jit_rss = float(line.split()[1]) / 1024.0
     out = {
+        "aot": aot,
+        "jit_best_wall": jit_best,
+        "jit_peak_rss_mb": jit_rss,
         "first_wall": warm_up,
         "walls": times,
         "best_wall": best,
@@ -96,7 +119,8 @@ def bench_run_json(verdict: Any, repeats: int = 5) -> dict[str, Any]:
     print(
         f"  piezoflag run --json: best {best:.2f} s of {repeats} warm runs "
         f"({', '.join(f'{t:.2f}' for t in times)}; first {warm_up:.2f} s), eta {eta:.5f} "
-        f"(err {err:.1e} vs dt 0.005), peak RSS {rss:.0f} MB  (load {out['load']})",
+        f"(err {err:.1e} vs dt 0.005), peak RSS {rss:.0f} MB  (load {out['load']}); "
+        f"the JIT (PIEZOFLAG_AOT=0): {jit_best:.2f} s, {jit_rss:.0f} MB",
         flush=True,
     )
     verdict(
