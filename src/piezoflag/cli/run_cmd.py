@@ -169,9 +169,6 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
 
 def run(args: argparse.Namespace) -> int:
     """Execute ``piezoflag run``."""
-    from piezoflag.integrate._compiled import aot
-
-    aot.allow()  # a one-run process: the ahead-of-time loop if it is fresh
     device = None
     if args.device:
         from piezoflag.analysis.si import to_si

@@ -105,8 +105,6 @@ def test_fresh_module_is_used_for_its_types_only(
     array, another dtype or ``PIEZOFLAG_AOT=0``: not used."""
     monkeypatch.setenv(aot.AOT_DIR_ENV, str(aot_dir))
     monkeypatch.delenv(aot.AOT_ENV, raising=False)
-    assert aot.loop_for(_args()) is None  # a library process keeps the JIT
-    monkeypatch.setattr(aot, "_allowed", True)  # as `piezoflag run` does
     assert aot.status(aot_dir)[0] == "fresh"
     out = io.StringIO()
     with contextlib.redirect_stdout(out):
@@ -132,7 +130,6 @@ def test_stale_or_missing_module_falls_back(
     """Another fingerprint (a changed source, version, library or CPU) or no
     module: ``loop_for`` gives None and ``simulate`` runs the JIT."""
     monkeypatch.delenv(aot.AOT_ENV, raising=False)
-    monkeypatch.setattr(aot, "_allowed", True)  # as `piezoflag run` does
     stale = tmp_path / "stale"
     stale.mkdir()
     manifest = json.loads((aot_dir / "loop.json").read_text(encoding="utf-8"))

@@ -232,25 +232,10 @@ def _load(directory: str) -> tuple[Callable[..., Any], Any] | None:
     return getattr(module, _EXPORT), manifest["arg_key"]
 
 
-#: Whether this process may use the module: only the ``run`` command turns
-#: it on (:func:`allow`). The AOT loop equals a fresh process's JIT to the bit,
-#: but the JIT's last digit can depend on what the process called before
-#: (docs/speed.md §4), so inside one library session every run keeps the JIT
-#: and runs of different paths (threads, progress bars, Dask) stay equal.
-_allowed = False
-
-
-def allow() -> None:
-    """Let this process's plain runs use a fresh module (``piezoflag run``)."""
-    global _allowed
-    _allowed = True
-
-
 def loop_for(args: tuple[Any, ...]) -> Callable[..., Any] | None:
-    """The ahead-of-time loop for these arguments, or None (not allowed in
-    this process, absent, stale, disabled, or built for other argument types):
-    then use the JIT."""
-    if not _allowed or os.environ.get(AOT_ENV) == "0":
+    """The ahead-of-time loop for these arguments, or None (absent, stale,
+    disabled, or built for other argument types): then use the JIT."""
+    if os.environ.get(AOT_ENV) == "0":
         return None
     loaded = _load(str(cache_dir()))
     if loaded is None:
