@@ -19,6 +19,7 @@ from piezoflag.cli._common import (
     source_constant,
 )
 from piezoflag.cli.progress import LoopProgress, progress_for
+from piezoflag.integrate._compiled import aot
 from piezoflag.integrate.limits import DEFAULT_MAX_STEPS
 from piezoflag.integrate.solution import Status
 from piezoflag.integrate.timestep import DT_NO_SWITCH, DT_SWITCHING, LOWERED_FRACTION
@@ -204,6 +205,7 @@ def run(args: argparse.Namespace) -> int:
         watching(
             LoopProgress(bar, f"run ({case.flag.model} model)") if bar.enabled else None
         ),
+        aot.allowed(),  # one run: the ahead-of-time loop if it is fresh (§4)
     ):
         lc = limit_cycle(
             case.flag,

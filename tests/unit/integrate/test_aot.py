@@ -5,7 +5,9 @@ item 4): :mod:`piezoflag.integrate._compiled.aot`.
   byte for byte (tolerance: none, the module compiles the same function for
   the same CPU) and imports neither numba nor SciPy;
 * a missing, stale, disabled or other-typed module is not used (the JIT runs),
-  nor is it in another thread or under a progress watcher.
+  nor is it in another thread or under a progress watcher;
+* only the ``run`` command's scoped :func:`aot.allowed` lets a run use it: a
+  library session keeps the JIT, also after an in-process ``main(["run"])``.
 
 One module is built for the whole file (about 15-40 s: numba.pycc and gcc).
 """
@@ -111,6 +113,8 @@ def test_fresh_module_is_used_for_its_types_only(
         main(["compile", "--status", "--json", "--dir", str(aot_dir)])
     assert json.loads(out.getvalue())["status"] == "fresh"
     args = _args()
+    assert aot.loop_for(args) is None  # a library session keeps the JIT
+    monkeypatch.setattr(aot, "_allowed", True)  # as inside `piezoflag run`
     assert aot.loop_for(args) is not None
     frozen = args[2].phi.copy()
     frozen.setflags(write=False)
@@ -137,6 +141,7 @@ def test_stale_or_missing_module_falls_back(
     changed = dict(manifest, modules=[*manifest["modules"], "piezoflag.params"])
     (stale / "loop.json").write_text(json.dumps(changed), encoding="utf-8")
     assert aot.status(stale)[0] == "stale"
+    monkeypatch.setattr(aot, "_allowed", True)  # as inside `piezoflag run`
     monkeypatch.setenv(aot.AOT_DIR_ENV, str(stale))
     assert aot.loop_for(_args()) is None
     empty = tmp_path / "empty"
@@ -191,3 +196,38 @@ def test_threads_and_watched_runs_use_the_jit(
         seen = simulate(system, opts)
     assert asked == [threading.main_thread().name]
     assert plain.status.name == box["sol"].status.name == seen.status.name == "T_MAX"
+
+
+def test_only_the_run_command_opens_the_module(
+    aot_dir: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """An in-process ``main(["run", ...])`` takes the module inside its scope
+    and gives the flag back on exit, on success and on a bad-input error, so
+    a later library run in the same process keeps the JIT (the process-wide
+    switch of an earlier try leaked so: CI dry run, 2026-12-22)."""
+    monkeypatch.setenv(aot.AOT_DIR_ENV, str(aot_dir))
+    monkeypatch.delenv(aot.AOT_ENV, raising=False)
+    used: list[bool] = []
+    real = aot.loop_for
+
+    def spy(args: tuple[Any, ...]) -> Any:
+        kernel = real(args)
+        used.append(kernel is not None)
+        return kernel
+
+    monkeypatch.setattr(aot, "loop_for", spy)
+    argv = ["run", "--json", "--n-modes", "2", "--t-max", "5", "--dt", "0.02"]
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out):
+        main(argv)  # exit 1: t_max 5 ends the run before saturation
+    assert json.loads(out.getvalue())["status"] == "T_MAX"
+    assert used == [True] and not aot._allowed
+    with contextlib.redirect_stdout(io.StringIO()), aot.allowed():
+        assert aot._allowed
+        with pytest.raises(RuntimeError), aot.allowed():
+            raise RuntimeError("inside")
+        assert aot._allowed  # nested scopes restore the outer one
+    assert not aot._allowed
+    system = FlagSystem(dataclasses.replace(DEFAULT_CASE.flag, n_modes=2))
+    simulate(system, SolverOptions(t_max=5.0, t_min=1.0, dt=0.02))
+    assert used == [True, False]

@@ -19,6 +19,7 @@ a new callee module is covered once the file importing it changes).
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import hashlib
 import importlib.machinery
@@ -27,7 +28,7 @@ import json
 import os
 import platform
 import sys
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -39,6 +40,7 @@ __all__ = [
     "AOT_DIR_ENV",
     "AOT_ENV",
     "ROOT_MODULE",
+    "allowed",
     "arg_key",
     "build",
     "cache_dir",
@@ -232,10 +234,37 @@ def _load(directory: str) -> tuple[Callable[..., Any], Any] | None:
     return getattr(module, _EXPORT), manifest["arg_key"]
 
 
+#: Whether runs may use the module now: only inside :func:`allowed`, which
+#: the ``run`` command opens around its one run. The AOT loop equals a fresh
+#: process's JIT to the bit, but the JIT's last digit can depend on what the
+#: process called before (docs/speed.md §4), so a library session keeps the
+#: JIT for every run and runs of different paths (threads, progress bars,
+#: Dask, resumes) stay equal to the bit with a module installed.
+_allowed = False
+
+
+@contextlib.contextmanager
+def allowed() -> Iterator[None]:
+    """Let plain runs inside the block use a fresh module (``piezoflag run``).
+
+    Scoped, not a process-wide switch: an in-process ``main(["run", ...])``
+    (tests, notebooks) gives the flag back on exit, even on an error, so later
+    library runs of the same process keep the JIT.
+    """
+    global _allowed
+    before = _allowed
+    _allowed = True
+    try:
+        yield
+    finally:
+        _allowed = before
+
+
 def loop_for(args: tuple[Any, ...]) -> Callable[..., Any] | None:
-    """The ahead-of-time loop for these arguments, or None (absent, stale,
-    disabled, or built for other argument types): then use the JIT."""
-    if os.environ.get(AOT_ENV) == "0":
+    """The ahead-of-time loop for these arguments, or None (outside
+    :func:`allowed`, absent, stale, disabled, or built for other argument
+    types): then use the JIT."""
+    if not _allowed or os.environ.get(AOT_ENV) == "0":
         return None
     loaded = _load(str(cache_dir()))
     if loaded is None:
