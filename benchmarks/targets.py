@@ -39,8 +39,15 @@ GNU_TIME = shutil.which("time", path="/usr/bin:/bin")
 def _run(
     cmd: list[str], timeout: float = 600.0, extra: dict[str, str] | None = None
 ) -> tuple[float, subprocess.CompletedProcess[str]]:
+    """Run ``cmd`` in the children's environment of :func:`startup._env`: the
+    ``.pyc`` caches on, as a warm start of a normal install reads them (this
+    machine sets ``PYTHONDONTWRITEBYTECODE=1``, under which the editable
+    install's ~70 modules would be compiled from source in every process,
+    0.06–0.12 s: the final run of 2026-12-22 12:01 measured that, 0.52 s)."""
+    from startup import _env
+
     t0 = time.perf_counter()
-    env = dict(os.environ) | (extra or {})
+    env = _env()[0] | (extra or {})
     p = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, env=env)
     return time.perf_counter() - t0, p
 
@@ -60,10 +67,14 @@ def bench_run_json(verdict: Any, repeats: int = 5) -> dict[str, Any]:
     """``piezoflag run --json``: warm wall time (best of ``repeats``), peak RSS,
     on the ahead-of-time loop (``piezoflag compile`` first unless its module is
     fresh: docs/speed.md §4), with the JIT's (``PIEZOFLAG_AOT=0``) beside."""
-    from startup import _ensure_compiled
+    from startup import _ensure_compiled, _env
 
-    aot = _ensure_compiled(dict(os.environ))
-    print(f"  ahead-of-time loop: {aot.get('status_before')} before this section", flush=True)
+    env, pyc_note = _env()
+    aot = _ensure_compiled(env)
+    print(
+        f"  ahead-of-time loop: {aot.get('status_before')} before this section; {pyc_note}",
+        flush=True,
+    )
     warm_up, p = _run([PIEZOFLAG, "run", "--json"])  # fills the numba cache
     if p.returncode != 0:
         verdict(
@@ -102,6 +113,7 @@ def bench_run_json(verdict: Any, repeats: int = 5) -> dict[str, Any]:
                 jit_rss = float(line.split()[1]) / 1024.0
     out = {
         "aot": aot,
+        "bytecode": pyc_note,
         "jit_best_wall": jit_best,
         "jit_peak_rss_mb": jit_rss,
         "first_wall": warm_up,
