@@ -121,7 +121,7 @@ def angle_harmonic(
     sol = lc.solution
     s = np.linspace(0.0, 1.0, 201) if s is None else np.asarray(s, dtype=float)
     cyc = sol.cycles
-    k = n_cycles if n_cycles is not None else sol.options.average_cycles
+    k = n_cycles if n_cycles is not None else sol.options.averaged_cycles
     k = min(k, len(cyc) - 2)
     if k < 1:
         raise ValueError(

@@ -354,7 +354,7 @@ def analyse(
         )
     sysm = sol.system
     P = sysm.n_pairs
-    K = average_cycles if average_cycles is not None else sol.options.average_cycles
+    K = average_cycles if average_cycles is not None else sol.options.averaged_cycles
     cyc = sol.cycles
     blew = sol.status in (Status.BLEW_UP, Status.SINGULAR)
     numerical = sol.status in (Status.NUMERICAL_INSTABILITY, Status.NEWTON_FAILED)

@@ -136,6 +136,7 @@ def loop_arguments(
         stat_tol=float(cycle.stationary_tol),
         stat_window=int(cycle.stationary_window),
         accel=1.0 if cycle.extrapolate else 0.0,
+        geometric=1.0 if cycle.saturation_rule == "geometric" else 0.0,
     )
     lw = (
         new_lawson(linear_block(system, step.scheme), system.n_state)

@@ -71,11 +71,15 @@ from piezoflag.integrate._compiled.accel import (
     NSEC,
     extrapolation_weights,
 )
-from piezoflag.integrate._compiled.cycles import MAX_PERIOD, MIN_REVERSALS
+from piezoflag.integrate._compiled.cycles import (
+    MAX_PERIOD,
+    MIN_REVERSALS,
+    geometric_tail_ok,
+)
 from piezoflag.integrate.solution import EVENT_CLOSE_END, EVENT_JUMP, Solution, Status
 from piezoflag.integrate.timestep import default_time_step
 from piezoflag.model.system import FlagSystem
-from piezoflag.params.options import SolverOptions
+from piezoflag.params.options import GEOMETRIC_MATCHES, SolverOptions
 
 __all__ = ["simulate_scipy"]
 
@@ -447,7 +451,19 @@ class _Cycles:
                 and self._reversals(nc, 2 * win - 1) >= MIN_REVERSALS
             ):
                 self.stationary = True
+        if opts.saturation_rule == "geometric" and self.period_m == 0:
+            self._geometric(nc)
         return decayed
+
+    def _geometric(self, nc: int) -> None:
+        """The kernel's geometric rule (:func:`_compiled.cycles.geometric_stop`):
+        period 1 after GEOMETRIC_MATCHES matches whose A and P_e contract."""
+        if self.conv_m[1] < GEOMETRIC_MATCHES or nc < 3:
+            return
+        (a0, p0), (a1, p1), (a2, p2) = (self._stats(nc - i) for i in (2, 1, 0))
+        tol = self.opts.saturation_tol
+        if geometric_tail_ok(a0, a1, a2, tol) and geometric_tail_ok(p0, p1, p2, tol):
+            self.period_m = 1
 
 
 class _Sections:

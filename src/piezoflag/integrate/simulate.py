@@ -95,6 +95,12 @@ def _simulate_full(
             f"scheme must be 'rk4' for the full model (got scheme="
             f"{opts.scheme!r}): its BDF2 loop has no Lawson step."
         )
+    if opts.saturation_rule != "matches":
+        raise ValueError(
+            f"saturation_rule must be 'matches' for the full model (got "
+            f"saturation_rule={opts.saturation_rule!r}): its BDF2 loop keeps "
+            "the count rule."
+        )
     x = _checked_x0(system, opts, x0)
     step = opts.step
     if step.dt is None:

@@ -35,7 +35,7 @@ def last_cycles_window(
     """Boolean mask of the samples in the last whole cycles, and their number."""
     sol = lc.solution
     cyc = sol.cycles
-    k = n_cycles if n_cycles is not None else sol.options.average_cycles
+    k = n_cycles if n_cycles is not None else sol.options.averaged_cycles
     k = min(k, len(cyc) - 2)
     if k < 1:
         return np.zeros(sol.t.shape, bool), 0

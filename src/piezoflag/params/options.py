@@ -10,7 +10,13 @@ import numpy as np
 from piezoflag.errors import check_range
 from piezoflag.params.validate import check_choice, check_int
 
-__all__ = ["CycleOptions", "SolverOptions", "StepOptions"]
+__all__ = ["GEOMETRIC_MATCHES", "CycleOptions", "SolverOptions", "StepOptions"]
+
+#: Successive matching cycles after which ``saturation_rule="geometric"`` may
+#: declare saturation, and the cycles its metrics then average: the fewest
+#: that give two cycle-to-cycle changes, i.e. one measured contraction ratio
+#: (:func:`piezoflag.integrate._compiled.cycles.geometric_stop`).
+GEOMETRIC_MATCHES = 2
 
 
 @dataclass(frozen=True, kw_only=True, slots=True)
@@ -84,6 +90,17 @@ class SolverOptions:
         so with ``dt=None`` a switched run takes Δt = 0.02 instead of 0.008
         (:data:`~piezoflag.integrate.timestep.DT_SWITCHING_LAWSON`).
         Only the numba backend of the cubic model; docs/speed.md §5.
+    saturation_rule
+        ``"matches"`` (default): saturated after ``saturation_cycles``
+        successive matching cycles. ``"geometric"``: also saturated after
+        two, when both of the last two cycle-to-cycle changes of A and of P_e
+        contract (ratio ρ ≤ 0.95) and their geometric tail |d|ρ/(1 − ρ) is
+        within ``saturation_tol`` (the change still to come, not only the
+        last one); a slower or irregular approach keeps the count rule. The
+        metrics then average the last two cycles (``min(average_cycles,
+        2)``). Period-1 cycles only; the RK4 loop and the SciPy backend of
+        the cubic model (:func:`piezoflag.integrate._compiled.cycles.geometric_stop`,
+        docs/speed.md §6).
 
     Examples
     --------
@@ -107,6 +124,7 @@ class SolverOptions:
     start: Literal["perturbation", "mode"] = "perturbation"
     extrapolate: bool = False
     scheme: Literal["rk4", "lawson"] = "rk4"
+    saturation_rule: Literal["matches", "geometric"] = "matches"
 
     def __post_init__(self) -> None:
         norm: dict[str, object] = {}
@@ -156,6 +174,9 @@ class SolverOptions:
             )
         norm["extrapolate"] = bool(self.extrapolate)
         norm["scheme"] = check_choice("scheme", self.scheme, ("rk4", "lawson"))
+        norm["saturation_rule"] = check_choice(
+            "saturation_rule", self.saturation_rule, ("matches", "geometric")
+        )
         if norm["scheme"] == "lawson" and norm["backend"] != "numba":
             raise ValueError(
                 f"scheme='lawson' needs backend='numba' (got backend="
@@ -164,6 +185,16 @@ class SolverOptions:
         # plain Python numbers only (np.int64 in, int out): JSON-safe to_dict()
         for name, value in norm.items():
             object.__setattr__(self, name, value)
+
+    @property
+    def averaged_cycles(self) -> int:
+        """The final whole cycles the metrics average: ``average_cycles``, at
+        most :data:`GEOMETRIC_MATCHES` under ``saturation_rule="geometric"``
+        (the cycles that rule confirmed, all after the last jump of an
+        extrapolated run)."""
+        if self.saturation_rule == "geometric":
+            return min(self.average_cycles, GEOMETRIC_MATCHES)
+        return self.average_cycles
 
     @property
     def step(self) -> StepOptions:
@@ -245,6 +276,7 @@ class CycleOptions:
         "blowup_amplitude",
         "start",
         "extrapolate",
+        "saturation_rule",
     )
 
     t_max: float = 1500.0
@@ -258,6 +290,7 @@ class CycleOptions:
     blowup_amplitude: float = 5.0
     start: Literal["perturbation", "mode"] = "perturbation"
     extrapolate: bool = False
+    saturation_rule: Literal["matches", "geometric"] = "matches"
 
     def __post_init__(self) -> None:
         full = SolverOptions(**{f: getattr(self, f) for f in self.FIELDS})

@@ -156,6 +156,7 @@ _LATER_SOLVER_DEFAULTS: dict[str, Any] = {
     "start": "perturbation",
     "extrapolate": False,
     "scheme": "rk4",
+    "saturation_rule": "matches",
 }
 
 

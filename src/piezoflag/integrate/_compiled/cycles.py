@@ -22,6 +22,7 @@ import numpy as np
 from piezoflag._jit import jit
 from piezoflag.integrate._compiled.hermite import hermite, hermite_root
 from piezoflag.model.layout import L_BASE, L_NP
+from piezoflag.params.options import GEOMETRIC_MATCHES
 
 __all__ = [
     "CS_AFIRST",
@@ -35,8 +36,11 @@ __all__ = [
     "CYC_YMIN",
     "MAX_PERIOD",
     "MIN_REVERSALS",
+    "RHO_STOP",
     "cycle_record",
     "cycle_step",
+    "geometric_stop",
+    "geometric_tail_ok",
     "new_cycle_state",
 ]
 
@@ -166,6 +170,54 @@ def _tests(
             _reversals(cyc, n_cyc, 2 * win - 1) >= MIN_REVERSALS
         ):
             cs[CS_STATIONARY] = 1.0
+
+
+#: Largest contraction ratio |d_k|/|d_{k−1}| the geometric rule accepts (the
+#: extrapolation's largest multiplier, ``accel.RHO_MAX``). The tail it then
+#: bounds, |d_k| ρ/(1 − ρ) ≤ 19 |d_k|, is the change still to come if the
+#: approach goes on geometrically: at ρ = 0.95 it needs |d_k| ≤ tol/19. A
+#: slower approach or a growing change fails the test and keeps the count
+#: rule of ``saturation_cycles`` matches. (After a jump the paper's point
+#: shows |d| ≈ 1e-7–1e-6 relative with ratios 0.6–0.9: docs/speed.md §6.)
+RHO_STOP = 0.95
+
+
+@jit
+def geometric_tail_ok(
+    x0: float, x1: float, x2: float, tol: float
+) -> bool:  # pragma: no cover - compiled
+    """The three values x0, x1, x2 of successive cycles approach their limit
+    geometrically and the rest of the approach stays within ``tol``·|x2|:
+    ρ = |d₂|/|d₁| ≤ :data:`RHO_STOP` and |d₂| ρ/(1 − ρ) ≤ tol |x2|
+    (d₁ = x1 − x0, d₂ = x2 − x1; exact repeats pass)."""
+    d2 = abs(x2 - x1)
+    if d2 == 0.0:
+        return True
+    d1 = abs(x1 - x0)
+    if d2 > RHO_STOP * d1:
+        return False
+    rho = d2 / d1
+    return d2 * rho / (1.0 - rho) <= tol * abs(x2)
+
+
+@jit
+def geometric_stop(
+    cyc: Any, n_cyc: int, npair: int, cs: Any, opts: Any
+) -> None:  # pragma: no cover - compiled
+    """The geometric saturation rule (``saturation_rule="geometric"``,
+    docs/speed.md §6), after cycle row ``n_cyc − 1`` was recorded and tested:
+    period 1 once the last :data:`GEOMETRIC_MATCHES` cycles matched (so the
+    three cycles compared lie wholly after the last jump: the match count
+    restarts at a jump) and A and P_e pass :func:`geometric_tail_ok`."""
+    k = n_cyc - 1
+    if cs[CS_PERIOD] != 0.0 or cs[CS_CONV + 1] < GEOMETRIC_MATCHES:
+        return
+    a2, p2 = _cycle_stats(cyc, k, npair)
+    a1, p1 = _cycle_stats(cyc, k - 1, npair)
+    a0, p0 = _cycle_stats(cyc, k - 2, npair)
+    tol = opts.sat_tol
+    if geometric_tail_ok(a0, a1, a2, tol) and geometric_tail_ok(p0, p1, p2, tol):
+        cs[CS_PERIOD] = 1.0
 
 
 @jit

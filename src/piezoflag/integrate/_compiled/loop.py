@@ -20,6 +20,7 @@ from piezoflag.integrate._compiled.cycles import (
     CS_PERIOD,
     CS_STATIONARY,
     cycle_step,
+    geometric_stop,
 )
 from piezoflag.integrate._compiled.events import (
     PR_NSW,
@@ -51,10 +52,12 @@ __all__ = [
 ]
 
 #: Stepping and stop options of the loop (from StepOptions and CycleOptions);
-#: ``accel`` > 0 turns on the extrapolation of :mod:`.accel`.
+#: ``accel`` > 0 turns on the extrapolation of :mod:`.accel`, ``geometric``
+#: > 0 the geometric saturation rule (:func:`.cycles.geometric_stop`).
 LoopOptions = namedtuple(
     "LoopOptions",
-    "dt t_max t_min stride sat_tol sat_cycles blowup stat_tol stat_window accel",
+    "dt t_max t_min stride sat_tol sat_cycles blowup stat_tol stat_window accel "
+    "geometric",
 )
 
 #: Output buffers, each bounded whatever t_max/dt: the rings of samples
@@ -246,6 +249,8 @@ def integrate(
                 break
         n_prev = n_cyc
         n_cyc = cycle_step(t, h, sp, nsw, model, out.cyc, n_cyc, st.cs, opts)
+        if opts.geometric > 0.0 and n_cyc != n_prev and n_cyc >= 4:
+            geometric_stop(out.cyc, n_cyc, npair, st.cs, opts)
         if is_accel and n_cyc != n_prev and _idle(st.mode, st.sw):
             h_cut = section_jump(
                 t, h, sp, out.cyc, n_cyc, st.cs, acc, sec, opts, model.tip
