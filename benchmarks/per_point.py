@@ -67,7 +67,33 @@ def piezoflag_configs() -> dict[str, SolverOptions]:
             out[f"{MODE}, scheme=lawson, extrapolate=True"] = SolverOptions(  # type: ignore[call-arg]
                 start="mode", scheme="lawson", extrapolate=True
             )
+    # the geometric stop rule (docs/speed.md §6) on the fastest settings; for
+    # switched runs also the Lawson step at Δt = LAWSON_DT_LOOSE, the largest
+    # of docs/speed.md §6's scan within η 1e-4 at all five β measured (a fixed
+    # setting, not tuned per point)
+    if "saturation_rule" in fields:
+        out[f"extrapolate=True, {GEO}"] = SolverOptions(  # type: ignore[call-arg]
+            extrapolate=True, saturation_rule="geometric"
+        )
+        out[f"scheme=lawson, extrapolate=True, {GEO}"] = SolverOptions(  # type: ignore[call-arg]
+            scheme="lawson", extrapolate=True, saturation_rule="geometric"
+        )
+        geo = {"start": "mode", "extrapolate": True, "saturation_rule": "geometric"}
+        out[f"{MODE}, extrapolate=True, {GEO}"] = SolverOptions(**geo)  # type: ignore[arg-type]
+        out[f"{MODE}, scheme=lawson, extrapolate=True, {GEO}"] = SolverOptions(
+            scheme="lawson", **geo  # type: ignore[arg-type]
+        )
+        out[f"{MODE}, scheme=lawson, dt={LAWSON_DT_LOOSE}, extrapolate=True, {GEO}"] = (
+            SolverOptions(scheme="lawson", dt=LAWSON_DT_LOOSE, **geo)  # type: ignore[arg-type]
+        )
     return out
+
+
+#: the settings name of the geometric stop rule (piezoflag_configs)
+GEO = "saturation_rule=geometric"
+#: the Lawson step of the loose setting (docs/speed.md §6: η within 5.3e-5 of
+#: the reference at the five SSHI β of its scan; the automatic step is 0.02)
+LAWSON_DT_LOOSE = 0.025
 
 
 #: the settings name of the mode start (piezoflag_configs)
