@@ -212,6 +212,7 @@ def _nonlinear_forces(
     Z = work[_R0 + n : _R0 + 2 * n]
     Zw = work[_R0 + 2 * n : _R0 + 3 * n]
     ca2 = work[_R0 + 3 * n]  # (𝓜 + 𝓜²) w y'² at the nodes
+    ma = work[11]  # 𝓜 y' at the nodes (row 11 is free until _mass_fluid_power)
     fluid_power_nodes = 0.0
     cmm = mc + mc * mc
     for m in range(nq):
@@ -225,11 +226,14 @@ def _nonlinear_forces(
         c_y[m] = t_y - wm * xdd2v[m]
         c_ddphi[m], c_dphi[m] = cubic_node(inv_u2, wm, a, ypp[m])
         ca2[m] = cmm * wm * a * a
-        ma = mc * a
-        for i in range(n):
-            z = Y[i, m] + ma * phi[i, m]
-            Z[i, m] = z
-            Zw[i, m] = wm * z
+        ma[m] = mc * a
+    # Z = Y + 𝓜 y' φ and w·Z row by row (contiguous: the loop vectorises)
+    for i in range(n):
+        zi, zwi, yi, phii = Z[i], Zw[i], Y[i], phi[i]
+        for m in range(nq):
+            z = yi[m] + ma[m] * phii[m]
+            zi[m] = z
+            zwi[m] = w[m] * z
     for i in range(n):
         s = 0.0
         for m in range(nq):
