@@ -71,13 +71,20 @@ def new_lawson(a: np.ndarray, n: int) -> Any:
 
 @jit
 def _matmul(a: Any, b: Any, out: Any) -> None:  # pragma: no cover - compiled
+    """out = a b (out distinct from a and b). Row i of out accumulates
+    a[i, k] × row k of b over k = 0, 1, …: each entry's sum in the same
+    order as the dot product Σ_k a[i, k] b[k, j] (the same bits, without
+    fastmath), with a contiguous inner loop that vectorises."""
     nb = a.shape[0]
     for i in range(nb):
+        oi = out[i]
         for j in range(nb):
-            s = 0.0
-            for k in range(nb):
-                s += a[i, k] * b[k, j]
-            out[i, j] = s
+            oi[j] = 0.0
+        for k in range(nb):
+            aik = a[i, k]
+            bk = b[k]
+            for j in range(nb):
+                oi[j] += aik * bk[j]
 
 
 @jit
