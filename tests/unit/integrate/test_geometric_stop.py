@@ -155,3 +155,23 @@ def test_bad_options(paper_flag_tiny: pf.FlagParams) -> None:
     full = dataclasses.replace(paper_flag_tiny, model="full")
     with pytest.raises(ValueError, match="saturation_rule must be 'matches'"):
         pf.limit_cycle(full, (), pf.SolverOptions(saturation_rule="geometric"))
+
+
+@pytest.mark.slow  # ~1.5 s: DOP853 on the NumPy right-hand side
+def test_scipy_path_has_the_same_rule(paper_flag_tiny: pf.FlagParams) -> None:
+    """The NumPy/SciPy cross-check with the mode start, the jumps and the
+    geometric rule: the kernel's cycle (to the DOP853/RK4 difference, 1e-4,
+    as ``test_extrapolation``) in as many cycles (±2)."""
+    pairs = (pf.ElectrodePair(circuit=pf.StandardCircuit(alpha=0.065, beta=0.9)),)
+    opts = pf.SolverOptions(
+        start="mode", extrapolate=True, rtol=1e-5, saturation_rule="geometric"
+    )
+    kern = pf.limit_cycle(paper_flag_tiny, pairs, opts)
+    ref = pf.limit_cycle(
+        paper_flag_tiny, pairs, dataclasses.replace(opts, backend="scipy")
+    )
+    assert kern.periodic and ref.periodic and ref.period_multiplicity == 1
+    assert ref.efficiency == pytest.approx(kern.efficiency, rel=1e-4)
+    assert abs(ref.n_cycles - kern.n_cycles) <= 2
+    count = dataclasses.replace(opts, saturation_rule="matches")
+    assert kern.n_cycles < pf.limit_cycle(paper_flag_tiny, pairs, count).n_cycles
