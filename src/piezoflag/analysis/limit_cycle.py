@@ -528,10 +528,15 @@ def limit_cycle(
     if n_corr:
         lc = dataclasses.replace(lc, storage_corrections=n_corr)
     if validity == "measured" and flag.model == "cubic" and lc.fluttering:
-        # the full model at the same point, at its own automatic step
+        # the full model at the same point, at its own automatic step, with
+        # its own scheme and stop rule: the cubic model's Lawson step and
+        # geometric rule have no BDF2 counterpart (simulate refuses them), and
+        # a cubic run that chose them still asks for the same comparison
         full_flag = dataclasses.replace(flag, model="full")
         opts = options if options is not None else SolverOptions()
-        opts = dataclasses.replace(opts, dt=None, backend="numba")
+        opts = dataclasses.replace(
+            opts, dt=None, backend="numba", scheme="rk4", saturation_rule="matches"
+        )
         with results_quiet():
             full = limit_cycle(full_flag, tuple(pairs), opts)
         check = compare_with_full(lc, full, n_nodes=full_flag.n_nodes)

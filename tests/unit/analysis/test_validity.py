@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -59,3 +60,20 @@ def test_near_threshold_valid() -> None:
 def test_validity_argument_checked(paper_flag_small) -> None:
     with pytest.raises(ValueError, match="validity must be 'rule' or 'measured'"):
         pf.limit_cycle(paper_flag_small, (), validity="guess")
+
+
+def test_measured_check_with_cubic_only_options(paper_flag_small) -> None:
+    """``validity="measured"`` after a cubic run with the Lawson step and the
+    geometric stop rule (docs/speed.md §5, §6): the full-model run takes its
+    own scheme and count rule instead of refusing the cubic-only options (it
+    raised ``scheme must be 'rk4' for the full model`` before), and measures
+    the same +58 % in A as the default check (docs/full_model.md table 7.1;
+    tolerance 0.03, the spread of that number over N and Δt)."""
+    flag = dataclasses.replace(paper_flag_small, n_nodes=12)
+    opts = pf.SolverOptions(scheme="lawson", saturation_rule="geometric")
+    with pytest.warns(ResultWarning, match="validity"):
+        lc = pf.limit_cycle(flag, (), opts, validity="measured")
+    v = lc.to_dict()["validity"]
+    assert v["method"] == "measured" and v["full_status"] == "SATURATED"
+    assert v["rel_amplitude"] == pytest.approx(0.58, abs=0.03)
+    assert not lc.valid
