@@ -4,9 +4,10 @@ One module-scoped fixture runs ``piezoflag figure NAME --quick`` for every
 figure (the CLI path users take) into one directory; ``reproduce --quick
 --reuse`` then rebuilds the report from those files, so each figure is
 computed once (about 4–5 min on 2 cores in total). The pinned numbers were
-measured with this code at the QUICK preset (N = 10, Δt = 0.01); the
-tolerances are stated per test. The runs are deterministic (no random
-numbers; fixed-step RK4), so the tolerances cover only platform round-off,
+measured with this code at the QUICK preset (N = 10; Δt = 0.0294 without
+switching, the Lawson step at Δt = 0.01 with SSHI; docs/speed.md "The whole
+paper"); the tolerances are stated per test. The runs are deterministic (no
+random numbers; fixed steps), so the tolerances cover only platform round-off,
 tolerance-driven stopping (saturation_tol = 1e-5) and the optimiser's own
 resolution.
 """
@@ -124,15 +125,16 @@ def test_fig4_both_triggers(quick_dir):
     """Fig. 4: SSHI on the paper's tip trigger, and the own-pair rerun on the
     same optimal electrode (no new search), named in C7 and C10.
 
-    Measured at QUICK: η_pair/η_tip = 1.375, 1.340, 1.389 at α = 0.05, 0.25,
-    0.5. (Until issue #11 the search ranked only runs inside the old tip-slope
-    rule, and at α = 0.5 the full electrode won, where the triggers are one
-    signal: ratio 1.000. No run at the paper's point is inside the calibrated
-    validity, so the search now ranks every regular run and a partial
-    electrode wins there too.) Δθ over [0.325, 0.825]
-    lags θ(L) by 0.398 rad on the uncoupled cycle. Tolerance ±0.05 on the
-    ratios (flat optima; the electrode search stops at 12 evaluations), 0.005
-    rad on the lag (a property of the uncoupled cycle alone).
+    Measured at QUICK: η_pair/η_tip = 1.424, 1.261, 1.011 at α = 0.05, 0.25,
+    0.5 (FULL: 1.419 at α = 0.05, 1.300 and 1.297 at α = 0.2 and 0.3, 1.012
+    at α = 0.5). At α = 0.5 the SSHI optimum is the edge chain's [0, 0.94],
+    nearly the full electrode, where the two triggers are almost one signal
+    (docs/speed.md "The whole paper"; with QUICK's Nelder-Mead search before
+    issue #13's re-baseline it was an interior electrode, ratio 1.389).
+    Δθ over [0.325, 0.825] lags θ(L) by 0.398 rad on the uncoupled cycle.
+    Tolerance ±0.05 on the ratios (flat optima; the electrode search stops
+    at 12 evaluations per α), 0.005 rad on the lag (a property of the
+    uncoupled cycle alone).
     """
     ds = load_figure_data(quick_dir / "fig4.nc")
     params = json.loads(ds.attrs["parameters"])
@@ -142,7 +144,7 @@ def test_fig4_both_triggers(quick_dir):
     np.testing.assert_array_equal(ds.pair_s_plus.values, opt.s_plus.values)
     r = ds.pair_efficiency.values / opt.efficiency.values
     assert np.all(r >= 0.999)  # its β search starts at the tip trigger's β
-    np.testing.assert_allclose(r, [1.375, 1.340, 1.389], atol=0.05)
+    np.testing.assert_allclose(r, [1.424, 1.261, 1.011], atol=0.05)
     np.testing.assert_allclose(ds.lag_predictor.values, 0.398, atol=0.005)
     claims = {c.id: c for c in evaluate_claims({"4": ds})}
     for cid in ("C7", "C10"):

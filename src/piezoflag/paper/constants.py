@@ -75,9 +75,11 @@ class Resolution:
         starts from the previous optimum, with ``"nelder-mead"`` every α
         from the grid).
     electrode_edge
-        With ``electrode_method="quadratic"``: also search every α from the
-        bound s⁻ = 0 (:func:`~piezoflag.paper.optima.electrode_chain`
-        ``edge``) and keep the better optimum.
+        With ``electrode_method="quadratic"``: also search every α of the
+        switched (SSHI) circuits from the bound s⁻ = 0
+        (:func:`~piezoflag.paper.optima.electrode_chain` ``edge``) and keep
+        the better optimum (the standard load's edge chain never won by more
+        than 1.4e-5 and is not run, docs/speed.md "The whole paper").
     start, extrapolate
         :class:`~piezoflag.params.options.SolverOptions` ``start`` and
         ``extrapolate`` of every cubic-model run of the figures (docs/speed.md
@@ -88,6 +90,14 @@ class Resolution:
         whole paper"): ``"lawson"`` takes them at Δt = 0.02 instead of
         0.008. The runs without a switching circuit and every full-model
         run keep ``"rk4"`` (:func:`resolution_options`).
+    switched_dt
+        Time step Δt of the cubic model's switched runs (``None``: the
+        scheme's automatic step, docs/model.md (6.3)). Both presets take
+        ``scheme="lawson"`` at Δt = 0.01: within 5e-5 of the converged SSHI
+        cycle up to α = 0.5, where RK4 at its automatic 0.008 is 1.9e-3 off
+        (docs/speed.md "The whole paper"). An explicit step is not capped by
+        the ω_N rule of an own flag's modes; one beyond the RK4 stability
+        limit is flagged ``NUMERICAL_INSTABILITY`` in the run's result.
     beta_xatol
         Tolerance on ln β of the optimal-load searches.
     model
@@ -122,6 +132,7 @@ class Resolution:
     start: Literal["perturbation", "mode"] = "perturbation"
     extrapolate: bool = True
     scheme: Literal["rk4", "lawson"] = "rk4"
+    switched_dt: float | None = None
 
     def __post_init__(self) -> None:
         for name, allowed in (
@@ -134,6 +145,15 @@ class Resolution:
                     f"{name} must be one of {', '.join(map(repr, allowed))} "
                     f"(got {name}={getattr(self, name)!r})."
                 )
+        if self.switched_dt is not None:
+            check_range(
+                "switched_dt",
+                self.switched_dt,
+                low=0.0,
+                high=0.2,
+                low_open=True,
+                hint="switched_dt=None takes the scheme's automatic step.",
+            )
         for name in ("electrode_edge", "extrapolate"):
             value = getattr(self, name)
             if not isinstance(value, bool):
@@ -150,14 +170,26 @@ class Resolution:
             del d["model"], d["n_nodes"]
         if self.scheme == "rk4":  # as before the field existed: data reused
             del d["scheme"]
+        if self.switched_dt is None:  # likewise
+            del d["switched_dt"]
         return d
 
 
+# The SSHI step of both presets (docs/speed.md "The whole paper"): against a
+# converged cycle (RK4 at Δt = 0.002) the Lawson step at Δt = 0.01 is within
+# 4e-5 (perturbation start) and 5e-5 (mode start) at α = 0.5 and within 6e-6
+# at α ≤ 0.3; RK4 at its automatic 0.008 was 1.9e-3 off at α = 0.5, the
+# Lawson step at its automatic 0.02 9.3e-4, at 0.0125 1.2e-4.
+# Both presets start every run (but Fig. 1(d)'s) on the unstable mode, which
+# falls back to the perturbation start where it blows up (docs/speed.md §1).
 FULL = Resolution(
     name="full",
     electrode_grid="predictor",
     electrode_method="quadratic",
     electrode_edge=True,
+    start="mode",
+    scheme="lawson",
+    switched_dt=0.01,
 )
 QUICK = Resolution(
     name="quick",
@@ -167,8 +199,17 @@ QUICK = Resolution(
     alphas_fig4=(0.05, 0.25, 0.5),
     q_values_fig5=(1.0, 1.9, 5.0),
     electrode_grid="predictor",
+    # FULL's search on a budget: with Nelder-Mead (12 evaluations per α from
+    # the grid) the SSHI optimum at α = 0.5 came out 5.4 % below FULL's, and
+    # C7 read "differs" where FULL (and this search) read "partly reproduced"
+    # (docs/speed.md "The whole paper")
+    electrode_method="quadratic",
+    electrode_edge=True,
     electrode_maxfev=12,
     beta_xatol=0.04,
+    start="mode",
+    scheme="lawson",
+    switched_dt=0.01,
 )
 
 
@@ -188,8 +229,8 @@ def resolution_options(
 
     ``circuit``: the circuit of the run's pair; a switching one gets the
     preset's ``scheme`` (docs/speed.md §5: the Lawson step only lengthens
-    the switched runs' step), any other run (``None``: no pair, the
-    uncoupled flag) keeps ``"rk4"``.
+    the switched runs' step) and ``switched_dt``, any other run (``None``:
+    no pair, the uncoupled flag) keeps ``"rk4"`` and its automatic step.
     """
     if res.model != "cubic":
         return SolverOptions(t_max=res.t_max)
@@ -201,6 +242,7 @@ def resolution_options(
         start=res.start,
         extrapolate=res.extrapolate,
         scheme=res.scheme if switched else "rk4",
+        dt=res.switched_dt if switched else None,
     )
 
 

@@ -80,10 +80,10 @@ from piezoflag.paper.datasets import (
 )
 from piezoflag.paper.metrics import last_cycles_window, spectral_fraction, summarize
 from piezoflag.paper.optima import (
+    beta_optima,
     fig4_optima,
     full_pair,
     optimum_over_beta,
-    seed_records,
 )
 from piezoflag.paper.own_pair import (
     OWN_PAIR_TRIGGER,
@@ -279,20 +279,7 @@ def figure_2(res: Resolution = FULL, *, base: FigureBase | None = None) -> Any:
             alpha=a, beta=1.0, q_i=q, gamma=b.gamma, trigger=PAPER_TRIGGER
         ),
     }
-    out = []
-    report(done=0, total=len(circs) + 1)
-    for c in circs.values():
-        best, seed = optimum_over_beta(
-            flag,
-            c,
-            (0.1, 30.0),
-            resolution_options(res, c),
-            n_seed=res.n_beta_fig2,
-            xatol=res.beta_xatol,
-            workers=res.jobs,
-        )
-        out.append((seed_records(seed), best))
-        report(done=len(out), total=len(circs) + 1)
+    out = beta_optima(flag, list(circs.values()), (0.1, 30.0), res, res.n_beta_fig2)
     pred = predict_electrode(flag, circs["standard"], base=_uncoupled(flag, opts))
     fine = np.geomspace(0.1, 30.0, 200)
     xr = import_xarray()
@@ -537,20 +524,7 @@ def figure_5(res: Resolution = FULL, *, base: FigureBase | None = None) -> Any:
         )
         for q in res.q_values_fig5
     ]
-    out = []
-    report(done=0, total=len(circs) + 1)
-    for c in circs:
-        best, seed = optimum_over_beta(
-            flag,
-            c,
-            (0.3, 60.0),
-            resolution_options(res, c),
-            n_seed=res.n_beta_fig5,
-            xatol=res.beta_xatol,
-            workers=res.jobs,
-        )
-        out.append((seed_records(seed), best))
-        report(done=len(out), total=len(circs) + 1)
+    out = beta_optima(flag, circs, (0.3, 60.0), res, res.n_beta_fig5)
     pred = predict_electrode(flag, circs[0], base=_uncoupled(flag, opts))
     xr = import_xarray()
     data = records_to_vars([o[0] for o in out], ("q_i", "beta"), RECORD_KEYS)

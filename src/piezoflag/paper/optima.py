@@ -26,6 +26,7 @@ if TYPE_CHECKING:  # annotations only: the analysis modules are imported on use
 
 __all__ = [
     "SWEEP_KEYS",
+    "beta_optima",
     "electrode_chain",
     "electrode_search_notes",
     "fig4_optima",
@@ -107,6 +108,70 @@ def optimum_over_beta(
         n_evaluations=float(r.n_evaluations + r.n_seed),
     )
     return best, r.seed
+
+
+def _task_beta_optimum(
+    flag: FlagParams,
+    circuit: Circuit,
+    bounds: tuple[float, float],
+    options: SolverOptions,
+    n_seed: int,
+    xatol: float,
+) -> tuple[list[dict[str, float]], dict[str, float]]:
+    """One curve of Figs. 2 and 5 (in a worker process): the seed records and
+    the optimum of :func:`optimum_over_beta`, its seed sweep in this process
+    (the curves, not their points, are what the figures spread over the
+    workers: the refinement of each optimum is serial, docs/speed.md "The
+    whole paper"). The sweep's continuation chains do not depend on the
+    worker count, so neither do the results."""
+    best, seed = optimum_over_beta(
+        flag, circuit, bounds, options, n_seed=n_seed, xatol=xatol, workers=1
+    )
+    return seed_records(seed), best
+
+
+def beta_optima(
+    flag: FlagParams,
+    circuits: Sequence[Circuit],
+    bounds: tuple[float, float],
+    res: Resolution,
+    n_seed: int,
+) -> list[tuple[list[dict[str, float]], dict[str, float]]]:
+    """:func:`_task_beta_optimum` for every circuit, in parallel (``res.jobs``
+    workers), the switched circuits first (a standard point costs about a
+    quarter of an SSHI one: the longest tasks start first). With more workers
+    than circuits, the circuits run one after the other, each seed sweep on
+    all workers (as before issue #13's re-baseline). Returns the results in
+    the order of ``circuits``."""
+    import os
+
+    from piezoflag.paper.constants import resolution_options
+    from piezoflag.paper.datasets import pmap
+
+    n = res.jobs if res.jobs is not None else (os.cpu_count() or 1)
+    if n > len(circuits):
+        out_seq = []
+        for c in circuits:
+            opts = resolution_options(res, c)
+            best, seed = optimum_over_beta(
+                flag, c, bounds, opts, n_seed=n_seed, xatol=res.beta_xatol, workers=n
+            )
+            out_seq.append((seed_records(seed), best))
+        return out_seq
+    order = sorted(range(len(circuits)), key=lambda i: not _switched(circuits[i]))
+    done = pmap(
+        _task_beta_optimum,
+        [
+            (flag, circuits[i], bounds, resolution_options(res, circuits[i]),
+             n_seed, res.beta_xatol)
+            for i in order
+        ],
+        res.jobs,
+    )  # fmt: skip
+    out: list[Any] = [None] * len(circuits)
+    for i, d in zip(order, done, strict=True):
+        out[i] = d
+    return out
 
 
 def seed_records(seed: Any) -> list[dict[str, float]]:
@@ -217,8 +282,8 @@ def electrode_search_notes(ds4: Any) -> list[str]:
                 else ""
             )
             + (
-                "; a second search per alpha starts on the bound s- = 0 at the "
-                "previous optimum's s+ and beta, the better optimum is kept"
+                "; for SSHI a second search per alpha starts on the bound s- = 0 "
+                "at the previous optimum's s+ and beta, the better optimum is kept"
                 if cfg.get("edge")
                 else ""
             )
@@ -561,9 +626,10 @@ def fig4_optima(
 
     ``chains[kind]`` is the circuit at each α of ``res.alphas_fig4``. The
     chains along α (:func:`electrode_chain` and :func:`full_pair_chain` per
-    kind, and with ``res.electrode_edge`` the edge chain, whose optimum
-    replaces the electrode chain's where its η is higher) run in parallel
-    (``res.jobs`` workers, the costliest first: SSHI);
+    kind, and with ``res.electrode_edge`` the switched kinds' edge chain,
+    whose optimum replaces the electrode chain's where its η is higher) run
+    in parallel (``res.jobs`` workers, the costliest first: the SSHI
+    searches, then the standard one, then the full-pair chains);
     then the own-pair reruns of the switched circuits' optima
     (:func:`~piezoflag.paper.own_pair.own_pair_optimum`), in parallel, each
     from its tip-trigger optimum's final state. Every chain starts on the one
@@ -584,11 +650,17 @@ def fig4_optima(
     cut = res.electrode_method != "quadratic"
     edge = res.electrode_edge and not cut
     tasks: dict[tuple[str, str, int], list[Circuit]] = {}
+    # the longest first (2 workers: the two SSHI searches run side by side,
+    # the short chains fill in; docs/speed.md "The whole paper")
     for k in sorted(kinds, key=_is_switched, reverse=True):
         for i, c in enumerate(chains[k] if cut else chains[k][:1]):
             tasks[(k, "electrode", i)] = [c] if cut else chains[k]
-        if edge:
+        if edge and _is_switched(k):
+            # the edge chain finds the tip-triggered SSHI optimum at s⁻ ≈ 0; for
+            # the standard load it never beat the interior chain by more than
+            # 1.4e-5 (and at α = 0.5 ended 41 % lower): not run
             tasks[(k, "edge", 0)] = chains[k]
+    for k in sorted(kinds, key=_is_switched, reverse=True):
         tasks[(k, "full", 0)] = chains[k]
     done = pmap(
         _task_fig4_chain,
@@ -626,6 +698,12 @@ def fig4_optima(
             "coupled_pair": lag_own,
         }
     return out
+
+
+def _switched(circuit: Circuit) -> bool:
+    """A circuit with a switch law (:func:`~piezoflag.paper.constants.
+    resolution_options`' rule: it takes the preset's switched step)."""
+    return bool(circuit.hybrid(u_star=1.0, ell=1.0).is_switched)
 
 
 def _is_switched(kind: str) -> bool:

@@ -151,27 +151,31 @@ def test_better_of_the_two_electrode_chains() -> None:
 
 
 def test_resolution_presets_and_checks() -> None:
-    """The presets run every point with the extrapolated approach, from the
-    perturbation start (the mode start blows up on an own heavy flag in
-    water, docs/speed.md "The whole paper"); FULL searches Fig. 4's
-    electrodes by the alpha-continued quadratic search with the edge chain,
-    QUICK by Nelder-Mead; bad settings are one-line ValueErrors."""
+    """The presets run every point with the extrapolated approach from the
+    mode start (which falls back to the perturbation start where it blows
+    up, docs/speed.md §1; Fig. 1(d) keeps the perturbation start); FULL
+    searches Fig. 4's electrodes by the alpha-continued quadratic search with
+    the edge chain, QUICK by the same on a budget of 12 evaluations per alpha;
+    bad settings are one-line ValueErrors."""
     for res in (FULL, QUICK):
         o = resolution_options(res)
-        assert o.start == "perturbation" and o.extrapolate
+        assert o.start == "mode" and o.extrapolate
         assert o.t_max == res.t_max
-    o = resolution_options(Resolution(name="x", start="mode"))
-    assert o.start == "mode"
+    o = resolution_options(Resolution(name="x"))
+    assert o.start == "perturbation"
     # the full model's BDF2 loop has neither option: its runs keep the defaults
     o = resolution_options(Resolution(name="x", model="full", start="mode"))
     assert o.start == "perturbation" and not o.extrapolate
     assert (FULL.electrode_method, FULL.electrode_edge) == ("quadratic", True)
-    assert QUICK.electrode_method == "nelder-mead"
+    assert (QUICK.electrode_method, QUICK.electrode_edge) == ("quadratic", True)
+    assert QUICK.electrode_maxfev == 12
     for kw, msg in (
         ({"start": "zero"}, "start must be one of"),
         ({"electrode_method": "bfgs"}, "electrode_method must be one of"),
         ({"extrapolate": 1}, "extrapolate must be True or False"),
         ({"electrode_edge": "yes"}, "electrode_edge must be True or False"),
+        ({"switched_dt": 0.0}, r"switched_dt must be in \(0, 0.2\]"),
+        ({"switched_dt": 0.5}, r"switched_dt must be in \(0, 0.2\]"),
     ):
         with pytest.raises(ValueError, match=msg):
             Resolution(name="x", **kw)
@@ -191,11 +195,20 @@ def test_resolution_scheme_only_for_switched_cubic_runs() -> None:
     full = Resolution(name="x", model="full", scheme="lawson")
     assert resolution_options(full, sshi).scheme == "rk4"
     assert resolution_options(Resolution(name="x"), sshi).scheme == "rk4"
-    # the presets keep RK4: with the Lawson step Figs. 3-5 move by more than
-    # the 1e-4 tolerance of "The whole paper" and QUICK's C7 verdict changes
-    assert FULL.scheme == QUICK.scheme == "rk4"
-    # "rk4" leaves the preset's description as before the field existed
+    # the presets take the Lawson step at Δt = 0.01 for their switched runs
+    # only (tests/validation/test_preset_accuracy.py: within 1e-4 of the
+    # converged cycle at α = 0.5, where RK4 at 0.008 is 1.9e-3 off)
+    for res in (FULL, QUICK):
+        assert (res.scheme, res.switched_dt) == ("lawson", 0.01)
+        o = resolution_options(res, sshi)
+        assert (o.scheme, o.dt) == ("lawson", 0.01)
+        o = resolution_options(res, std)
+        assert (o.scheme, o.dt) == ("rk4", None)
+        assert resolution_options(res).dt is None
+    # the defaults leave the preset's description as before the fields existed
     assert "scheme" not in Resolution(name="x").to_dict()
+    assert "switched_dt" not in Resolution(name="x").to_dict()
     assert lawson.to_dict()["scheme"] == "lawson"
+    assert FULL.to_dict()["switched_dt"] == 0.01
     with pytest.raises(ValueError, match="scheme must be one of 'rk4', 'lawson'"):
         Resolution(name="x", scheme="euler")  # type: ignore[arg-type]
