@@ -80,6 +80,10 @@ class Resolution:
         (:func:`~piezoflag.paper.optima.electrode_chain` ``edge``) and keep
         the better optimum (the standard load's edge chain never won by more
         than 1.4e-5 and is not run, docs/speed.md "The whole paper").
+    electrode_edge_from
+        The edge chain's first α: it runs at every α ≥ this value (in [0,
+        10]), its first search from the predictor's s⁺ and β. Below α = 0.3
+        both chains of the paper's flag end on one optimum (to 2.8e-5).
     start, extrapolate
         :class:`~piezoflag.params.options.SolverOptions` ``start`` and
         ``extrapolate`` of every cubic-model run of the figures (docs/speed.md
@@ -125,6 +129,7 @@ class Resolution:
     # docs/reproduce.md "Electrode optimisation", docs/speed.md "The whole paper")
     electrode_method: str = "nelder-mead"
     electrode_edge: bool = False
+    electrode_edge_from: float = 0.0
     beta_xatol: float = 0.01
     model: str = "cubic"
     n_nodes: int = 24
@@ -145,6 +150,7 @@ class Resolution:
                     f"{name} must be one of {', '.join(map(repr, allowed))} "
                     f"(got {name}={getattr(self, name)!r})."
                 )
+        check_range("electrode_edge_from", self.electrode_edge_from, low=0.0, high=10.0)
         if self.switched_dt is not None:
             check_range(
                 "switched_dt",
@@ -172,6 +178,8 @@ class Resolution:
             del d["scheme"]
         if self.switched_dt is None:  # likewise
             del d["switched_dt"]
+        if self.electrode_edge_from == 0.0:  # likewise
+            del d["electrode_edge_from"]
         return d
 
 
@@ -187,6 +195,10 @@ FULL = Resolution(
     electrode_grid="predictor",
     electrode_method="quadratic",
     electrode_edge=True,
+    # below α = 0.3 the edge chain ended on the interior chain's optimum (to
+    # 2.8e-5); started at α = 0.3 from the predictor's s⁺ and β it finds a
+    # 2.9e-3 higher SSHI optimum at α = 0.5, in 80 runs instead of 160
+    electrode_edge_from=0.3,
     start="mode",
     scheme="lawson",
     switched_dt=0.01,

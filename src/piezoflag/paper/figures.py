@@ -492,6 +492,7 @@ def figure_4(res: Resolution = FULL, *, base: FigureBase | None = None) -> Any:
             "method": res.electrode_method,
             "continuation": "alpha" if res.electrode_method == "quadratic" else "none",
             "edge": res.electrode_edge and res.electrode_method == "quadratic",
+            "edge_from": res.electrode_edge_from,
         },
     }
     ds.attrs = dataset_attrs(

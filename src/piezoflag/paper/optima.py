@@ -282,8 +282,10 @@ def electrode_search_notes(ds4: Any) -> list[str]:
                 else ""
             )
             + (
-                "; for SSHI a second search per alpha starts on the bound s- = 0 "
-                "at the previous optimum's s+ and beta, the better optimum is kept"
+                "; for SSHI a second search per alpha"
+                + (f" >= {cfg['edge_from']:g}" if cfg.get("edge_from") else "")
+                + " starts on the bound s- = 0 at the previous optimum's s+ and "
+                "beta, the better optimum is kept"
                 if cfg.get("edge")
                 else ""
             )
@@ -655,11 +657,17 @@ def fig4_optima(
     for k in sorted(kinds, key=_is_switched, reverse=True):
         for i, c in enumerate(chains[k] if cut else chains[k][:1]):
             tasks[(k, "electrode", i)] = [c] if cut else chains[k]
-        if edge and _is_switched(k):
-            # the edge chain finds the tip-triggered SSHI optimum at s⁻ ≈ 0; for
-            # the standard load it never beat the interior chain by more than
-            # 1.4e-5 (and at α = 0.5 ended 41 % lower): not run
-            tasks[(k, "edge", 0)] = chains[k]
+        # the edge chain finds the tip-triggered SSHI optimum at s⁻ ≈ 0; for
+        # the standard load it never beat the interior chain by more than
+        # 1.4e-5 (and at α = 0.5 ended 41 % lower): not run. It starts at the
+        # first α ≥ res.electrode_edge_from (below, both chains end on one
+        # optimum), its first search from the predictor's s⁺ and β
+        first = next(
+            (i for i, c in enumerate(chains[k]) if c.alpha >= res.electrode_edge_from),
+            None,
+        )
+        if edge and _is_switched(k) and first is not None:
+            tasks[(k, "edge", first)] = chains[k][first:]
     for k in sorted(kinds, key=_is_switched, reverse=True):
         tasks[(k, "full", 0)] = chains[k]
     done = pmap(
@@ -667,16 +675,13 @@ def fig4_optima(
         [(flag, c, w, uncoupled, res) for (_, w, _), c in tasks.items()],
         res.jobs,
     )
-    got: dict[tuple[str, str], list[dict[str, Any]]] = {}
-    for (k, w, _), d in zip(tasks, done, strict=True):
-        got.setdefault((k, w), []).extend(d)
+    got: dict[tuple[str, str], dict[int, dict[str, Any]]] = {}
+    for (k, w, i0), d in zip(tasks, done, strict=True):  # i0: the chain's first α
+        got.setdefault((k, w), {}).update((i0 + j, r) for j, r in enumerate(d))
     out = [
         _merge(
             dict(got[(k, "full")][i]),
-            _better(
-                got[(k, "electrode")][i],
-                got[(k, "edge")][i] if (k, "edge") in got else None,
-            ),
+            _better(got[(k, "electrode")][i], got.get((k, "edge"), {}).get(i)),
             k,
         )
         for i in range(len(res.alphas_fig4))

@@ -167,6 +167,10 @@ def test_resolution_presets_and_checks() -> None:
     o = resolution_options(Resolution(name="x", model="full", start="mode"))
     assert o.start == "perturbation" and not o.extrapolate
     assert (FULL.electrode_method, FULL.electrode_edge) == ("quadratic", True)
+    # FULL's edge chain starts at alpha = 0.3, QUICK's at its first alpha (0.05:
+    # its alpha = 0.25 search is the step to the edge optimum at 0.5)
+    assert (FULL.electrode_edge_from, QUICK.electrode_edge_from) == (0.3, 0.0)
+    assert "electrode_edge_from" not in QUICK.to_dict()
     assert (QUICK.electrode_method, QUICK.electrode_edge) == ("quadratic", True)
     assert QUICK.electrode_maxfev == 12
     for kw, msg in (
@@ -176,6 +180,7 @@ def test_resolution_presets_and_checks() -> None:
         ({"electrode_edge": "yes"}, "electrode_edge must be True or False"),
         ({"switched_dt": 0.0}, r"switched_dt must be in \(0, 0.2\]"),
         ({"switched_dt": 0.5}, r"switched_dt must be in \(0, 0.2\]"),
+        ({"electrode_edge_from": -0.1}, r"electrode_edge_from must be in \[0, 10\]"),
     ):
         with pytest.raises(ValueError, match=msg):
             Resolution(name="x", **kw)
