@@ -212,7 +212,7 @@ QUICK = Resolution(
     q_values_fig5=(1.0, 1.9, 5.0),
     electrode_grid="predictor",
     # FULL's search on a budget: with Nelder-Mead (12 evaluations per α from
-    # the grid) the SSHI optimum at α = 0.5 came out 5.4 % below FULL's, and
+    # the grid) the SSHI optimum at α = 0.5 came out 5.6 % below FULL's, and
     # C7 read "differs" where FULL (and this search) read "partly reproduced"
     # (docs/speed.md "The whole paper")
     electrode_method="quadratic",
