@@ -94,7 +94,7 @@ class SolverOptions:
         ``"matches"`` (default): saturated after ``saturation_cycles``
         successive matching cycles. ``"geometric"``: also saturated after
         two, when both of the last two cycle-to-cycle changes of A and of P_e
-        contract (ratio ρ ≤ 0.95) and their geometric tail |d|ρ/(1 − ρ) is
+        contract (ratio ρ ≤ 0.95) and their geometric tail ``|d| ρ/(1 − ρ)`` is
         within ``saturation_tol`` (the change still to come, not only the
         last one); a slower or irregular approach keeps the count rule. The
         metrics then average the last two cycles (``min(average_cycles,
