@@ -30,6 +30,7 @@ from pathlib import Path
 from typing import Any
 
 import _common as C
+from startup import _ensure_compiled, _env
 
 BIN = Path(sys.executable).parent
 PIEZOFLAG = str(BIN / "piezoflag")
@@ -44,8 +45,6 @@ def _run(
     machine sets ``PYTHONDONTWRITEBYTECODE=1``, under which the editable
     install's ~70 modules would be compiled from source in every process,
     0.06–0.12 s: the final run of 2026-12-22 12:01 measured that, 0.52 s)."""
-    from startup import _env
-
     t0 = time.perf_counter()
     env = _env()[0] | (extra or {})
     p = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, env=env)
@@ -67,8 +66,6 @@ def bench_run_json(verdict: Any, repeats: int = 5) -> dict[str, Any]:
     """``piezoflag run --json``: warm wall time (best of ``repeats``), peak RSS,
     on the ahead-of-time loop (``piezoflag compile`` first unless its module is
     fresh: docs/speed.md §4), with the JIT's (``PIEZOFLAG_AOT=0``) beside."""
-    from startup import _ensure_compiled, _env
-
     env, pyc_note = _env()
     aot = _ensure_compiled(env)
     print(
