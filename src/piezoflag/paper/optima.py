@@ -70,7 +70,9 @@ def optimum_over_beta(
 
     A seed sweep of ``n_seed`` log-spaced β over ``bounds`` and a bounded
     scalar search on ln β (tolerance ``xatol``) between the neighbours of the
-    best seed point.
+    best seed point. On one worker the seed sweep is one continuation chain
+    (one start from scratch per curve, docs/speed.md "The whole paper"); on
+    more, chains of 3 share the workers.
 
     Returns
     -------
@@ -90,6 +92,7 @@ def optimum_over_beta(
         xtol=xatol,
         workers=workers,
         progress=False,
+        chain_length=n_seed if workers == 1 else 3,
     )
     m = r.metrics
     best = {
@@ -137,27 +140,18 @@ def beta_optima(
     res: Resolution,
     n_seed: int,
 ) -> list[tuple[list[dict[str, float]], dict[str, float]]]:
-    """:func:`_task_beta_optimum` for every circuit, in parallel (``res.jobs``
-    workers), the switched circuits first (a standard point costs about a
-    quarter of an SSHI one: the longest tasks start first). With more workers
-    than circuits, the circuits run one after the other, each seed sweep on
-    all workers (as before issue #13's re-baseline). Returns the results in
-    the order of ``circuits``."""
-    import os
-
+    """:func:`_task_beta_optimum` for every circuit, in parallel (at most
+    ``res.jobs`` workers, one curve each), the switched circuits first (a
+    standard point costs about a quarter of an SSHI one: the longest tasks
+    start first). Each curve's seed sweep is one continuation chain in its
+    worker, so the results do not depend on the worker count (before issue
+    #13's third round, with more workers than circuits, each seed sweep ran
+    in chains of 3 on all workers: one start from scratch per 3 points,
+    docs/speed.md "Where issue #13 stands"). Returns the results in the
+    order of ``circuits``."""
     from piezoflag.paper.constants import resolution_options
     from piezoflag.paper.datasets import pmap
 
-    n = res.jobs if res.jobs is not None else (os.cpu_count() or 1)
-    if n > len(circuits):
-        out_seq = []
-        for c in circuits:
-            opts = resolution_options(res, c)
-            best, seed = optimum_over_beta(
-                flag, c, bounds, opts, n_seed=n_seed, xatol=res.beta_xatol, workers=n
-            )
-            out_seq.append((seed_records(seed), best))
-        return out_seq
     order = sorted(range(len(circuits)), key=lambda i: not _switched(circuits[i]))
     done = pmap(
         _task_beta_optimum,

@@ -309,6 +309,7 @@ def optimize(
     valid_only: bool = False,
     method: str | None = None,
     orbit_options: OrbitOptions | None = None,
+    chain_length: int = 3,
 ) -> OptimumResult:
     """Maximise the efficiency η over one parameter.
 
@@ -349,6 +350,12 @@ def optimize(
         As in :func:`sweep`: ``"shooting"`` computes the seed sweep and every
         search point as a periodic orbit continued from the nearest point
         computed (a failed or unstable orbit falls back to time marching).
+    chain_length
+        Seed points per continuation chain (an integer ≥ 1, default 3: the
+        chains are what the workers share). On one worker, ``n_seed`` makes
+        the seed sweep one chain: one start from scratch instead of
+        ⌈n_seed/3⌉ (a continued point costs about 0.6 of a fresh one,
+        docs/speed.md "The whole paper").
 
     Returns
     -------
@@ -377,7 +384,9 @@ def optimize(
     fwd, inv = (math.log, math.exp) if scale == "log" else (_same, _same)
     grid_vals = _seed_grid(lo, hi, n_seed, scale)
     spec = parse_sweep(
-        {over: grid_vals, "chain_length": 3}, n_pairs=len(pairs), where=where
+        {over: grid_vals, "chain_length": chain_length},
+        n_pairs=len(pairs),
+        where=where,
     )
     if (orbit := resolve_orbit(case, method, orbit_options)) is not None:
         spec = dataclasses.replace(spec, orbit=orbit)
