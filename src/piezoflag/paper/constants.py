@@ -83,7 +83,8 @@ class Resolution:
     electrode_edge_from
         The edge chain's first α: it runs at every α ≥ this value (in [0,
         10]), its first search from the predictor's s⁺ and β. Below α = 0.3
-        both chains of the paper's flag end on one optimum (to 2.8e-5).
+        both chains of the paper's flag end on one optimum (to 2.8e-5), at
+        0.3 and 0.4 the interior chain's is the higher (FULL starts at 0.4).
     start, extrapolate
         :class:`~piezoflag.params.options.SolverOptions` ``start`` and
         ``extrapolate`` of every cubic-model run of the figures (docs/speed.md
@@ -195,10 +196,13 @@ FULL = Resolution(
     electrode_grid="predictor",
     electrode_method="quadratic",
     electrode_edge=True,
-    # below α = 0.3 the edge chain ended on the interior chain's optimum (to
-    # 2.8e-5); started at α = 0.3 from the predictor's s⁺ and β it finds a
-    # 2.9e-3 higher SSHI optimum at α = 0.5, in 80 runs instead of 160
-    electrode_edge_from=0.3,
+    # the edge chain finds the tip-triggered SSHI optimum at s⁻ = 0 of strong
+    # coupling: below α = 0.3 it ended on the interior chain's optimum (to
+    # 2.8e-5), at 0.3 and 0.4 below it (5.877e-4 against 6.084e-4, 9.887e-4
+    # against 1.0013e-3), so it starts at α = 0.4 from the predictor's s⁺ and β
+    # (48 runs instead of 80, 30 CPU s instead of 50; at α = 0.5 1.46110e-3,
+    # 5.7e-4 above the start at 0.3: docs/speed.md "Where issue #13 stands")
+    electrode_edge_from=0.4,
     start="mode",
     scheme="lawson",
     switched_dt=0.01,

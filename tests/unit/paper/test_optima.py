@@ -167,9 +167,9 @@ def test_resolution_presets_and_checks() -> None:
     o = resolution_options(Resolution(name="x", model="full", start="mode"))
     assert o.start == "perturbation" and not o.extrapolate
     assert (FULL.electrode_method, FULL.electrode_edge) == ("quadratic", True)
-    # FULL's edge chain starts at alpha = 0.3, QUICK's at its first alpha (0.05:
+    # FULL's edge chain starts at alpha = 0.4, QUICK's at its first alpha (0.05:
     # its alpha = 0.25 search is the step to the edge optimum at 0.5)
-    assert (FULL.electrode_edge_from, QUICK.electrode_edge_from) == (0.3, 0.0)
+    assert (FULL.electrode_edge_from, QUICK.electrode_edge_from) == (0.4, 0.0)
     assert "electrode_edge_from" not in QUICK.to_dict()
     assert (QUICK.electrode_method, QUICK.electrode_edge) == ("quadratic", True)
     assert QUICK.electrode_maxfev == 12
