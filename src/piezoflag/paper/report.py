@@ -363,6 +363,106 @@ def write_report(
     return md_path, html_path
 
 
+#: The figure that runs beside the others on a machine with 2 or more
+#: workers: its SSHI electrode chain along α is one sequential search (about
+#: 65 CPU s of the paper's 210), so the other figures run in a second lane
+#: meanwhile (docs/speed.md "Where issue #13 stands").
+LONG_FIGURE = "4"
+
+
+def _lane_names(names: tuple[str, ...], jobs: int | None) -> tuple[str, ...]:
+    """The figures of the second lane: all but :data:`LONG_FIGURE` when it is
+    among ``names`` with others, with 2 or more workers and where processes
+    fork (elsewhere every figure runs in turn, as before)."""
+    import multiprocessing as mp
+    import os
+
+    n = jobs if jobs is not None else (os.cpu_count() or 1)
+    if n < 2 or LONG_FIGURE not in names or len(names) < 2:
+        return ()
+    if "fork" not in mp.get_all_start_methods():
+        return ()
+    return tuple(nm for nm in names if nm != LONG_FIGURE)
+
+
+def _lane(
+    names: tuple[str, ...], out: str | Path, quick: bool, reuse: bool, queue: Any
+) -> None:  # pragma: no cover - runs in the lane's process
+    """The second lane (a forked process): ``names`` in turn, on one worker
+    each (their curves run in this process: the results are the same to the
+    bit on any number of workers, docs/speed.md "The whole paper"); each
+    result, or the first error, goes to ``queue``. Its runs report no
+    progress (one bar is drawn, :data:`LONG_FIGURE`'s); the whole
+    reproduction's count of figures still includes them."""
+    try:
+        for name in names:
+            t1 = time.perf_counter()
+            r = make_figure(
+                name, out, quick=quick, jobs=1, reuse=reuse, progress=None
+            )
+            r["dataset"] = r["dataset"].load()
+            queue.put((name, r, time.perf_counter() - t1))
+    except BaseException as exc:  # the parent re-raises it
+        import pickle
+
+        try:
+            pickle.dumps(exc)
+        except Exception:
+            exc = RuntimeError(f"{type(exc).__name__}: {exc}")
+        queue.put((None, exc, 0.0))
+
+
+def _start_lane(
+    names: tuple[str, ...], out: str | Path, quick: bool, reuse: bool
+) -> tuple[Any, Any]:
+    """Fork the lane's process; returns (process, queue)."""
+    import multiprocessing as mp
+
+    ctx = mp.get_context("fork")
+    queue = ctx.Queue()
+    proc = ctx.Process(
+        target=_lane, args=(names, out, quick, reuse, queue), daemon=False
+    )
+    proc.start()
+    return proc, queue
+
+
+def _join_lane(child: tuple[Any, Any] | None, n: int) -> list[tuple[str, Any, float]]:
+    """The lane's ``n`` results (re-raising its error), once it has ended."""
+    if child is None:
+        return []
+    proc, queue = child
+    got: list[tuple[str, Any, float]] = []
+    try:
+        while len(got) < n:
+            name, r, sec = queue.get()
+            if name is None:
+                raise r
+            got.append((name, r, sec))
+    finally:
+        proc.join()
+    return got
+
+
+def _keep(
+    name: str,
+    r: dict[str, Any],
+    seconds: float,
+    datasets: dict[str, Any],
+    secs: dict[str, float],
+    reused: dict[str, bool],
+) -> None:
+    """File one figure's result (a reused figure reports the compute time
+    stored with its data)."""
+    datasets[name] = r["dataset"]
+    reused[name] = r["reused"]
+    secs[name] = (
+        float(r["dataset"].attrs.get("compute_seconds", float("nan")))
+        if r["reused"]
+        else seconds
+    )
+
+
 def reproduce(
     out: str | Path,
     *,
@@ -410,25 +510,33 @@ def reproduce(
     t0 = time.perf_counter()
     progress = check_progress(progress)
     names = figures if figures is not None else tuple(FIGURES)
-    datasets, secs, reused = {}, {}, {}
+    datasets: dict[str, Any] = {}
+    secs: dict[str, float] = {}
+    reused: dict[str, bool] = {}
     n_steps = len(names) + int(beyond)
     with reporting(progress, "reproduce"):
         report(done=0, total=n_steps, unit="figures")
-    for i, name in enumerate(names):
-        t1 = time.perf_counter()
-        r = make_figure(
-            name, out, quick=quick, jobs=jobs, reuse=reuse, progress=progress
-        )
-        with reporting(progress, "reproduce"):
-            report(done=i + 1, total=n_steps, unit="figures")
-        datasets[name] = r["dataset"]
-        reused[name] = r["reused"]
-        # a reused figure reports the compute time stored with its data
-        secs[name] = (
-            float(r["dataset"].attrs.get("compute_seconds", float("nan")))
-            if r["reused"]
-            else time.perf_counter() - t1
-        )
+    lane = _lane_names(names, jobs)
+    child = _start_lane(lane, out, quick, reuse) if lane else None
+    try:
+        for i, name in enumerate(n for n in names if n not in lane):
+            t1 = time.perf_counter()
+            r = make_figure(
+                name, out, quick=quick, jobs=jobs, reuse=reuse, progress=progress
+            )
+            with reporting(progress, "reproduce"):
+                report(done=i + 1, total=n_steps, unit="figures")
+            _keep(name, r, time.perf_counter() - t1, datasets, secs, reused)
+    except BaseException:  # the lane's work is of no use without this one's
+        if child is not None:
+            child[0].terminate()
+            child[0].join()
+        raise
+    for name, r, sec in _join_lane(child, len(lane)):
+        _keep(name, r, sec, datasets, secs, reused)
+    with reporting(progress, "reproduce"):
+        report(done=len(names), total=n_steps, unit="figures")
+    datasets = {n: datasets[n] for n in names}  # the order of ``names``
     extra = None
     if beyond:
         with reporting(progress, "figure circuits"), results_quiet():
