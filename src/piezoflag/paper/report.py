@@ -536,7 +536,10 @@ def reproduce(
         _keep(name, r, sec, datasets, secs, reused)
     with reporting(progress, "reproduce"):
         report(done=len(names), total=n_steps, unit="figures")
-    datasets = {n: datasets[n] for n in names}  # the order of ``names``
+    # the order of ``names``, whichever lane computed each figure
+    datasets = {n: datasets[n] for n in names}
+    secs = {n: secs[n] for n in names}
+    reused = {n: reused[n] for n in names}
     extra = None
     if beyond:
         with reporting(progress, "figure circuits"), results_quiet():

@@ -74,8 +74,8 @@ def test_reproduce_keeps_the_order_and_stops_the_lane_on_error(
     monkeypatch.setattr(report, "make_figure", _fake())
     monkeypatch.setattr(report, "evaluate_claims", lambda ds: seen.update(ds) or [])
     monkeypatch.setattr(report, "write_report", lambda *a: [])
-    report.reproduce(tmp_path, quick=True, jobs=2, beyond=False)
-    assert tuple(seen) == ALL
+    r = report.reproduce(tmp_path, quick=True, jobs=2, beyond=False)
+    assert tuple(seen) == ALL and tuple(r["seconds"]) == (*ALL, "total")
     assert seen["4"].attrs["pid"] == os.getpid() and seen["4"].attrs["jobs"] == 2
     assert {seen[n].attrs["jobs"] for n in ("1d", "2", "3", "5")} == {1}
 
