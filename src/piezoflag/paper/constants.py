@@ -201,7 +201,7 @@ FULL = Resolution(
     # 2.8e-5), at 0.3 and 0.4 below it (5.877e-4 against 6.084e-4, 9.887e-4
     # against 1.0013e-3), so it starts at α = 0.4 from the predictor's s⁺ and β
     # (48 runs instead of 80, 30 CPU s instead of 50; at α = 0.5 1.46110e-3,
-    # 5.7e-4 above the start at 0.3: docs/speed.md "Where issue #13 stands")
+    # 5.7e-4 above the start at 0.3: docs/speed.md "Third pass")
     electrode_edge_from=0.4,
     start="mode",
     scheme="lawson",

@@ -147,7 +147,7 @@ def beta_optima(
     worker, so the results do not depend on the worker count (before issue
     #13's third round, with more workers than circuits, each seed sweep ran
     in chains of 3 on all workers: one start from scratch per 3 points,
-    docs/speed.md "Where issue #13 stands"). Returns the results in the
+    docs/speed.md "Third pass"). Returns the results in the
     order of ``circuits``."""
     from piezoflag.paper.constants import resolution_options
     from piezoflag.paper.datasets import pmap

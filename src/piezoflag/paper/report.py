@@ -366,7 +366,7 @@ def write_report(
 #: The figure that runs beside the others on a machine with 2 or more
 #: workers: its SSHI electrode chain along α is one sequential search (about
 #: 65 CPU s of the paper's 210), so the other figures run in a second lane
-#: meanwhile (docs/speed.md "Where issue #13 stands").
+#: meanwhile (docs/speed.md "Third pass").
 LONG_FIGURE = "4"
 
 
@@ -483,7 +483,11 @@ def reproduce(
     quick
         Coarse CI preset.
     jobs
-        Worker processes.
+        Worker processes (``None``: all cores). With 2 or more (and Fig. 4
+        among ``figures`` with others), Fig. 4 runs on them while a forked
+        process computes the other figures on one worker each; the results
+        are the same to the bit as one figure after the other (docs/speed.md
+        "Third pass").
     reuse
         Reuse existing ``fig*.nc`` of the same resolution and version.
     figures
