@@ -29,6 +29,7 @@ from piezoflag.analysis.feedback import (
 )
 from piezoflag.analysis.limit_cycle import (
     CONVENTIONS,
+    limit_cycle,
 )
 from piezoflag.analysis.validity import VALIDITY_TOL, amplitude_limit
 from piezoflag.paper.beyond import beyond_html, beyond_markdown, make_circuits_figure
@@ -385,6 +386,41 @@ def _lane_names(names: tuple[str, ...], jobs: int | None) -> tuple[str, ...]:
     return tuple(nm for nm in names if nm != LONG_FIGURE)
 
 
+def _warm_kernels(quick: bool) -> None:
+    """Compile the loops every figure runs (the RK4 loop of the standard load,
+    the Lawson loop of the switched circuits), or load them from numba's
+    cache, in this process before it forks: the lane and Fig. 4's workers
+    then inherit them instead of each compiling its own. On a fresh install
+    that is one compilation instead of three at once on 2 cores (measured
+    in CI: Fig. 1(d) 98 s and Fig. 4 148 s in the lanes, against 52–60 s and
+    33–45 s one after the other). Each run stops at t = 0.1."""
+    import dataclasses
+
+    from piezoflag.circuits.electrode import ElectrodePair
+    from piezoflag.circuits.sshi_rlc import SSHIRLCCircuit
+    from piezoflag.circuits.standard import StandardCircuit
+    from piezoflag.paper.constants import (
+        FULL,
+        QUICK,
+        resolution_flag,
+        resolution_options,
+    )
+
+    res = QUICK if quick else FULL
+    flag = resolution_flag(res)
+    for circuit in (
+        StandardCircuit(alpha=0.065, beta=1.0),
+        SSHIRLCCircuit(alpha=0.065, beta=3.0, q_i=1.9, gamma=180.0),
+    ):
+        opts = resolution_options(res, circuit)
+        with results_quiet():
+            limit_cycle(
+                flag,
+                (ElectrodePair(circuit=circuit),),
+                dataclasses.replace(opts, t_max=0.1, t_min=0.0),
+            )
+
+
 def _lane(
     names: tuple[str, ...], out: str | Path, quick: bool, reuse: bool, queue: Any
 ) -> None:  # pragma: no cover - runs in the lane's process
@@ -521,6 +557,8 @@ def reproduce(
     with reporting(progress, "reproduce"):
         report(done=0, total=n_steps, unit="figures")
     lane = _lane_names(names, jobs)
+    if lane:
+        _warm_kernels(quick)
     child = _start_lane(lane, out, quick, reuse) if lane else None
     try:
         for i, name in enumerate(n for n in names if n not in lane):

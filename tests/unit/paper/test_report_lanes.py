@@ -91,3 +91,14 @@ def test_reproduce_keeps_the_order_and_stops_the_lane_on_error(
     with pytest.raises(ValueError, match="figure 4 failed"):
         report.reproduce(tmp_path, quick=True, jobs=2, beyond=False)
     assert started and not started[0][0].is_alive()
+
+
+def test_the_kernels_are_compiled_before_the_fork() -> None:
+    """Both loops the figures run (RK4 without a switch, Lawson with one) are
+    compiled in this process, so the lane and Fig. 4's workers inherit them."""
+    from piezoflag.integrate._compiled.loop import integrate
+
+    report._warm_kernels(quick=True)
+    kinds = {str(sig[-1]) for sig in integrate.signatures}
+    assert len(integrate.signatures) >= 2
+    assert any(k == "none" for k in kinds) and any(k != "none" for k in kinds)
