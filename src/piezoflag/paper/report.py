@@ -499,6 +499,52 @@ def _keep(
     )
 
 
+def _compute_figures(
+    names: tuple[str, ...],
+    out: str | Path,
+    *,
+    quick: bool,
+    jobs: int | None,
+    reuse: bool,
+    progress: ProgressCallback | None,
+    n_steps: int,
+) -> tuple[dict[str, Any], dict[str, float], dict[str, bool]]:
+    """Every figure of ``names``: the datasets, seconds and reuse flags, in
+    the order of ``names`` (``n_steps``: the whole reproduction's count of
+    figures, for its progress). With 2 or more workers Fig. 4 runs here while the
+    lane's process computes the others (:func:`_lane_names`), the loops
+    compiled first (:func:`_warm_kernels`)."""
+    datasets: dict[str, Any] = {}
+    secs: dict[str, float] = {}
+    reused: dict[str, bool] = {}
+    lane = _lane_names(names, jobs)
+    if lane:
+        _warm_kernels(quick)
+    child = _start_lane(lane, out, quick, reuse) if lane else None
+    try:
+        for i, name in enumerate(n for n in names if n not in lane):
+            t1 = time.perf_counter()
+            r = make_figure(
+                name, out, quick=quick, jobs=jobs, reuse=reuse, progress=progress
+            )
+            with reporting(progress, "reproduce"):
+                report(done=i + 1, total=n_steps, unit="figures")
+            _keep(name, r, time.perf_counter() - t1, datasets, secs, reused)
+    except BaseException:  # the lane's work is of no use without this one's
+        if child is not None:
+            child[0].terminate()
+            child[0].join()
+        raise
+    for name, r, sec in _join_lane(child, len(lane)):
+        _keep(name, r, sec, datasets, secs, reused)
+    # the order of ``names``, whichever lane computed each figure
+    return (
+        {n: datasets[n] for n in names},
+        {n: secs[n] for n in names},
+        {n: reused[n] for n in names},
+    )
+
+
 def reproduce(
     out: str | Path,
     *,
@@ -550,38 +596,15 @@ def reproduce(
     t0 = time.perf_counter()
     progress = check_progress(progress)
     names = figures if figures is not None else tuple(FIGURES)
-    datasets: dict[str, Any] = {}
-    secs: dict[str, float] = {}
-    reused: dict[str, bool] = {}
     n_steps = len(names) + int(beyond)
     with reporting(progress, "reproduce"):
         report(done=0, total=n_steps, unit="figures")
-    lane = _lane_names(names, jobs)
-    if lane:
-        _warm_kernels(quick)
-    child = _start_lane(lane, out, quick, reuse) if lane else None
-    try:
-        for i, name in enumerate(n for n in names if n not in lane):
-            t1 = time.perf_counter()
-            r = make_figure(
-                name, out, quick=quick, jobs=jobs, reuse=reuse, progress=progress
-            )
-            with reporting(progress, "reproduce"):
-                report(done=i + 1, total=n_steps, unit="figures")
-            _keep(name, r, time.perf_counter() - t1, datasets, secs, reused)
-    except BaseException:  # the lane's work is of no use without this one's
-        if child is not None:
-            child[0].terminate()
-            child[0].join()
-        raise
-    for name, r, sec in _join_lane(child, len(lane)):
-        _keep(name, r, sec, datasets, secs, reused)
+    datasets, secs, reused = _compute_figures(
+        names, out, quick=quick, jobs=jobs, reuse=reuse, progress=progress,
+        n_steps=n_steps,
+    )  # fmt: skip
     with reporting(progress, "reproduce"):
         report(done=len(names), total=n_steps, unit="figures")
-    # the order of ``names``, whichever lane computed each figure
-    datasets = {n: datasets[n] for n in names}
-    secs = {n: secs[n] for n in names}
-    reused = {n: reused[n] for n in names}
     extra = None
     if beyond:
         with reporting(progress, "figure circuits"), results_quiet():

@@ -351,11 +351,8 @@ def optimize(
         search point as a periodic orbit continued from the nearest point
         computed (a failed or unstable orbit falls back to time marching).
     chain_length
-        Seed points per continuation chain (an integer ≥ 1, default 3: the
-        chains are what the workers share). On one worker, ``n_seed`` makes
-        the seed sweep one chain: one start from scratch instead of
-        ⌈n_seed/3⌉ (a continued point costs about 0.6 of a fresh one,
-        docs/speed.md "The whole paper").
+        Seed points per continuation chain (≥ 1, default 3; workers share the
+        chains): ``n_seed`` on one worker starts from scratch once only.
 
     Returns
     -------
@@ -384,9 +381,7 @@ def optimize(
     fwd, inv = (math.log, math.exp) if scale == "log" else (_same, _same)
     grid_vals = _seed_grid(lo, hi, n_seed, scale)
     spec = parse_sweep(
-        {over: grid_vals, "chain_length": chain_length},
-        n_pairs=len(pairs),
-        where=where,
+        {over: grid_vals, "chain_length": chain_length}, n_pairs=len(pairs), where=where
     )
     if (orbit := resolve_orbit(case, method, orbit_options)) is not None:
         spec = dataclasses.replace(spec, orbit=orbit)
