@@ -40,11 +40,17 @@ HERE = Path(__file__).resolve().parent
 def _instrument(runs: list[dict[str, Any]], label: list[str]) -> None:
     """Replace ``limit_cycle`` wherever a piezoflag module bound it by name
     (the modules that run the figures' points imported first)."""
-    for m in ("piezoflag.analysis.electrode", "piezoflag.paper.own_pair", "piezoflag.sweeps.executors"):
+    for m in (
+        "piezoflag.analysis.electrode",
+        "piezoflag.paper.own_pair",
+        "piezoflag.sweeps.executors",
+    ):
         importlib.import_module(m)
     orig = lcmod.limit_cycle
 
-    def timed(flag: Any, pairs: Any = (), options: Any = None, x0: Any = None, **kw: Any) -> Any:
+    def timed(
+        flag: Any, pairs: Any = (), options: Any = None, x0: Any = None, **kw: Any
+    ) -> Any:
         t = time.process_time()
         lc = orig(flag, pairs, options, x0, **kw)
         c = pairs[0].circuit if pairs else None
@@ -56,9 +62,13 @@ def _instrument(runs: list[dict[str, Any]], label: list[str]) -> None:
                 "period": int(lc.period_multiplicity),
                 "status": lc.status.name,
                 "continued": x0 is not None,
-                "switched": bool(c is not None and c.hybrid(u_star=1.0, ell=1.0).is_switched),
+                "switched": bool(
+                    c is not None and c.hybrid(u_star=1.0, ell=1.0).is_switched
+                ),
                 "alpha": float(c.alpha) if c is not None else 0.0,
-                "electrode": [float(pairs[0].s_minus), float(pairs[0].s_plus)] if pairs else [],
+                "electrode": [float(pairs[0].s_minus), float(pairs[0].s_plus)]
+                if pairs
+                else [],
                 "efficiency": float(lc.efficiency),
             }
         )
@@ -75,7 +85,9 @@ def _summary(runs: list[dict[str, Any]]) -> dict[str, Any]:
     for r in runs:
         groups[(r["switched"], r["continued"])].append(r)
     out["by_kind"] = {
-        f"{'switched' if sw else 'not switched'}, {'continued' if co else 'fresh'}": _stats(v)
+        f"{'switched' if sw else 'not switched'}, {'continued' if co else 'fresh'}": _stats(
+            v
+        )
         for (sw, co), v in sorted(groups.items())
     }
     by_m: dict[int, list[dict[str, Any]]] = collections.defaultdict(list)
@@ -119,7 +131,9 @@ def main() -> None:
             print(f"  {k}: {s['runs']} runs, {s['cpu_s']} s, {s['mean_cycles']} cycles")
         for m, s in report["figures"][f]["switched_by_period"].items():
             end = "a stationary regime" if m == "0" else f"a period-{m} cycle"
-            print(f"  switched, ending on {end}: {s['runs']} runs, {s['cpu_s']} s, {s['mean_cycles']} cycles")
+            print(
+                f"  switched, ending on {end}: {s['runs']} runs, {s['cpu_s']} s, {s['mean_cycles']} cycles"
+            )
     if args.runs:
         report["runs"] = runs
     Path(args.out).parent.mkdir(parents=True, exist_ok=True)

@@ -433,9 +433,7 @@ def _lane(
     try:
         for name in names:
             t1 = time.perf_counter()
-            r = make_figure(
-                name, out, quick=quick, jobs=1, reuse=reuse, progress=None
-            )
+            r = make_figure(name, out, quick=quick, jobs=1, reuse=reuse, progress=None)
             r["dataset"] = r["dataset"].load()
             queue.put((name, r, time.perf_counter() - t1))
     except BaseException as exc:  # the parent re-raises it

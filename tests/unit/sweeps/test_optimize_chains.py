@@ -58,14 +58,10 @@ def test_seed_chains_set_the_fresh_starts(
     assert r.n_evaluations == len(fresh) - 6 > 0
 
 
-def test_one_chain_finds_the_same_optimum(
-    paper_flag_tiny: Any, std_pair: Any
-) -> None:
+def test_one_chain_finds_the_same_optimum(paper_flag_tiny: Any, std_pair: Any) -> None:
     """A continued seed point is the same saturated cycle as a fresh one (to
     the saturation tolerance), so the optimum agrees with the chains of 3."""
-    kw: dict[str, Any] = {
-        "n_seed": 6, "xtol": 0.02, "workers": 1, "progress": False
-    }
+    kw: dict[str, Any] = {"n_seed": 6, "xtol": 0.02, "workers": 1, "progress": False}
     case = (paper_flag_tiny, (std_pair,), OPTS)
     short = optimize(case, "beta", (0.3, 3.0), chain_length=3, **kw)
     one = optimize(case, "beta", (0.3, 3.0), chain_length=6, **kw)
